@@ -1,0 +1,128 @@
+"""Regulation metrics, written once and used by the CLI, the claims and the report.
+
+python-control's ``step_info`` assumes a nonzero final value; these are for signals
+regulated to zero.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from .sim import Result, SimulationError
+
+__all__ = [
+    "chattering",
+    "metrics",
+    "peak",
+    "residual",
+    "rms",
+    "settling_time",
+]
+
+
+def settling_time(
+    t: np.ndarray, s: np.ndarray, frac: float = 0.02, band: float | None = None
+) -> float | None:
+    """2 % settling time of a signal regulated to zero (s).
+
+    The last time ``|s(t)| > band`` with ``band = frac |s(0)|`` unless given. Returns
+    ``0.0`` if the signal never leaves the band, and ``None`` if it is outside the band
+    at the end of the horizon (it never settles within it).
+    """
+    t = np.asarray(t)
+    s = np.abs(np.asarray(s))
+    band = frac * s[0] if band is None else band
+    outside = np.flatnonzero(s > band)
+    if outside.size == 0:
+        return 0.0
+    if outside[-1] == s.size - 1:
+        return None
+    return float(t[outside[-1]])
+
+
+def residual(t: np.ndarray, s: np.ndarray, window: float = 2.0) -> float:
+    """Residual: ``max |s|`` over the last ``window`` seconds of the horizon."""
+    t = np.asarray(t)
+    return float(np.max(np.abs(np.asarray(s)[t >= t[-1] - window - 1e-12])))
+
+
+def peak(s: np.ndarray) -> float:
+    """``max |s|``."""
+    return float(np.max(np.abs(s)))
+
+
+def rms(s: np.ndarray) -> float:
+    """Root mean square of the samples."""
+    return float(np.sqrt(np.mean(np.square(s))))
+
+
+def chattering(t: np.ndarray, s: np.ndarray, start: float = 0.0) -> float:
+    """Chattering measure: total variation per second, ``sum |s[k+1] - s[k]| / T``.
+
+    Measured on the output grid (``[sim] dt_out``) from ``start`` on; a smooth signal
+    scores about ``2 x amplitude x frequency / pi``, a switching one far more.
+    """
+    t = np.asarray(t)
+    keep = t >= start
+    ts, ss = t[keep], np.asarray(s)[keep]
+    if ts.size < 2:
+        return 0.0
+    return float(np.sum(np.abs(np.diff(ss))) / (ts[-1] - ts[0]))
+
+
+def _clean(value: float | None) -> float | None:
+    if value is None or not math.isfinite(value):
+        return None
+    return value
+
+
+def metrics(res: Result, window: float = 2.0) -> dict[str, Any]:
+    """The JSON metrics of one run (keys documented in the README).
+
+    Includes settling times and residuals of ``x1`` and ``theta``, peak, RMS and
+    chattering of every logged input, residual estimation errors, surface residuals.
+    """
+    t = res.t
+    out: dict[str, Any] = {
+        "scenario": res.meta.get("scenario"),
+        "diverged": False,
+        "settling_time_x1": settling_time(t, res.x1),
+        "settling_time_theta": settling_time(t, res.x3),
+        "residual_x1": residual(t, res.x1, window),
+        "residual_theta": residual(t, res.x3, window),
+        "peak_x1": peak(res.x1),
+        "peak_theta": peak(res.x3),
+    }
+    for name in ("u", "u_x", "u_theta"):
+        key = "" if name == "u" else name[1:]
+        if name in res:
+            out[f"peak_u{key}"] = peak(res[name])
+            out[f"rms_u{key}"] = rms(res[name])
+            out[f"chattering_u{key}"] = chattering(t, res[name])
+        elif name == "u":
+            out["peak_u"] = out["rms_u"] = out["chattering_u"] = None
+    for axis in ("x", "theta"):
+        if f"w_{axis}" in res:
+            err = res[f"w_{axis}"] - res[f"w_hat_{axis}"]
+            out[f"residual_ew_{axis}"] = residual(t, err, window)
+            out[f"settling_time_ew_{axis}"] = settling_time(t, err)
+    for name in ("sigma_x", "sigma_theta", "sigma_T"):
+        if name in res:
+            out[f"residual_{name}"] = residual(t, res[name], window)
+            out[f"settling_time_{name}"] = settling_time(t, res[name])
+    out["t_final"] = float(t[-1])
+    return {k: _clean(v) if isinstance(v, float) else v for k, v in out.items()}
+
+
+def diverged_metrics(exc: SimulationError) -> dict[str, Any]:
+    """Metrics of a run that stopped: says so, with the time, reason and state."""
+    return {
+        "scenario": exc.scenario,
+        "diverged": True,
+        "diverged_at": exc.t,
+        "reason": exc.reason,
+        "state": exc.state,
+    }

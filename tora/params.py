@@ -1,0 +1,320 @@
+"""Parameters and configuration.
+
+Every number the simulation uses lives in one frozen dataclass below, with the
+paper's value (Sec. V) as the default and its unit in the field metadata. A
+TOML file overrides any of them, one table per dataclass::
+
+    [plant]
+    m_e = 0.1
+
+Validation happens on construction: a bad value raises :class:`ConfigError`
+naming the table, the key, the value and the rule.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+import tomllib
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any
+
+__all__ = [
+    "Baselines",
+    "Config",
+    "ConfigError",
+    "Differentiator",
+    "Disturbance",
+    "Initial",
+    "Observer",
+    "Plant",
+    "Sim",
+    "Smc",
+    "load_config",
+]
+
+
+class ConfigError(ValueError):
+    """A configuration value or key breaks a rule; the message names it."""
+
+
+# Rules: name -> (predicate, text).  Kept as data so the message and the check agree.
+_RULES = {
+    "positive": (lambda v: math.isfinite(v) and v > 0, "must be finite and > 0"),
+    "nonnegative": (lambda v: math.isfinite(v) and v >= 0, "must be finite and >= 0"),
+    "finite": (lambda v: math.isfinite(v), "must be finite"),
+    "odd": (
+        lambda v: math.isfinite(v) and v > 0 and float(v).is_integer() and int(v) % 2 == 1,
+        "must be a positive odd integer",
+    ),
+    "positive_or_inf": (lambda v: v > 0 and not math.isnan(v), "must be > 0 (inf: no limit)"),
+    "fraction": (lambda v: math.isfinite(v) and 0 < v < 1, "must be in (0, 1)"),
+}
+
+
+def _p(default: float, unit: str, rule: str = "positive", doc: str = "") -> Any:
+    return field(default=default, metadata={"unit": unit, "rule": rule, "doc": doc})
+
+
+class _Table:
+    """Mixin: validation on construction, TOML table name, dict round trip."""
+
+    table: str = ""
+
+    def __post_init__(self) -> None:
+        for f in fields(self):  # type: ignore[arg-type]
+            value = getattr(self, f.name)
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise ConfigError(f"config: [{self.table}] {f.name} = {value!r}: must be a number")
+            object.__setattr__(self, f.name, float(value))
+            check, text = _RULES[f.metadata["rule"]]
+            if not check(float(value)):
+                raise ConfigError(f"config: [{self.table}] {f.name} = {value!r}: {text}")
+        self._check()
+
+    def _check(self) -> None:
+        """Cross-field rules, overridden where needed."""
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]):
+        names = [f.name for f in fields(cls)]  # type: ignore[arg-type]
+        for key in data:
+            if key not in names:
+                raise ConfigError(
+                    f"config: [{cls.table}] unknown key {key!r} (allowed: {', '.join(names)})"
+                )
+        return cls(**data)
+
+    def to_dict(self) -> dict[str, float]:
+        return dataclasses.asdict(self)  # type: ignore[call-overload]
+
+
+@dataclass(frozen=True)
+class Plant(_Table):
+    """TORA plant, eq. (1); values of Sec. V (after Bupp et al.)."""
+
+    table = "plant"
+    m_e: float = _p(0.096, "kg", doc="eccentric proof mass")
+    M_x: float = _p(1.3608, "kg", doc="cart mass")
+    k_x: float = _p(186.3, "N/m", doc="spring stiffness")
+    I: float = _p(0.0002175, "kg m^2", doc="rotor inertia about its centre of mass")
+    l: float = _p(0.0592, "m", doc="eccentricity of the proof mass")
+
+    @property
+    def D0(self) -> float:
+        """Determinant of the mass matrix at theta = 0, kg^2 m^2."""
+        return (self.M_x + self.m_e) * (self.m_e * self.l**2 + self.I) - (self.m_e * self.l) ** 2
+
+    @property
+    def omega_n(self) -> float:
+        """Linearised cart-rotor oscillation frequency ``sqrt(k_x (m_e l^2 + I) / D0)``, rad/s."""
+        return math.sqrt(self.k_x * (self.m_e * self.l**2 + self.I) / self.D0)
+
+
+@dataclass(frozen=True)
+class Smc(_Table):
+    """Gains of the DO-SMC surfaces (5), (21), (24) and laws (11), (22), (27), (31); Sec. V.
+
+    ``G_T1``, ``G_T2`` (super-twisting, (31)) are not given by the paper (NOTES.md item 6);
+    see :func:`tora.laws` docs and the report for the choice.
+    """
+
+    table = "smc"
+    c1: float = _p(40.0, "1/s", doc="sigma_x weight on x1")
+    c2: float = _p(40.0, "1", doc="sigma_x weight on x2 + w_hat_x")
+    c3: float = _p(40.0, "1/s^2", doc="sigma_x weight on int x1")
+    c4: float = _p(35.0, "1/s", doc="sigma_theta weight on x3")
+    c5: float = _p(0.7, "1", doc="sigma_theta weight on x4 + w_hat_theta")
+    c6: float = _p(35.0, "1/s^2", doc="sigma_theta weight on int x3")
+    s_x: float = _p(111.0, "1", "odd", doc="terminal power numerator, cart")
+    t_x: float = _p(109.0, "1", "odd", doc="terminal power denominator, cart")
+    s_theta: float = _p(111.0, "1", "odd", doc="terminal power numerator, rotor")
+    t_theta: float = _p(109.0, "1", "odd", doc="terminal power denominator, rotor")
+    gamma_x: float = _p(1.0, "1", doc="terminal term divisor, cart")
+    gamma_theta: float = _p(2.0, "1", doc="terminal term divisor, rotor")
+    G_x: float = _p(50.0, "surface units/s", doc="switching gain of (11)")
+    G_theta: float = _p(50.0, "surface units/s", doc="switching gain of (22)")
+    G_T: float = _p(100.0, "surface units/s", doc="switching gain of (27)")
+    G_T1: float = _p(20.0, "sqrt(surface units)/s", doc="super-twisting gain of (31)")
+    G_T2: float = _p(100.0, "surface units/s^2", doc="super-twisting integral gain of (31)")
+
+    def _check(self) -> None:
+        for s, t in (("s_x", "t_x"), ("s_theta", "t_theta")):
+            ratio = getattr(self, s) / getattr(self, t)
+            if not 1 < ratio < 2:
+                raise ConfigError(
+                    f"config: [smc] {s}/{t} = {ratio:g}: must satisfy 1 < s/t < 2 (Sec. III)"
+                )
+
+
+@dataclass(frozen=True)
+class Observer(_Table):
+    """Exogenous disturbance observer (29), (30): gains and the exosystem frequency."""
+
+    table = "observer"
+    k1: float = _p(5.0, "1/s", doc="cart observer gain K_x[0]")
+    k2: float = _p(5.0, "1/s", doc="cart observer gain K_x[1]")
+    k3: float = _p(8.0, "1/s", doc="rotor observer gain K_theta[0]")
+    k4: float = _p(8.0, "1/s", doc="rotor observer gain K_theta[1]")
+    omega: float = _p(2.0, "rad/s", doc="exosystem frequency assumed, A = [[0, w], [-w, 0]]")
+
+
+@dataclass(frozen=True)
+class Differentiator(_Table):
+    """Levant's differentiator (10), (23) as corrected in NOTES.md item 1."""
+
+    table = "differentiator"
+    g0: float = _p(0.001, "sqrt(units)/s", doc="cart, root gain")
+    g1: float = _p(0.001, "units/s^2", doc="cart, sign gain")
+    g2: float = _p(0.001, "sqrt(units)/s", doc="rotor, root gain")
+    g3: float = _p(0.001, "units/s^2", doc="rotor, sign gain")
+
+
+@dataclass(frozen=True)
+class Disturbance(_Table):
+    """True mismatched disturbance ``w = a sin(omega t + phase)``, NOTES.md item 5.
+
+    Its frequency is independent of the observer's assumed ``[observer] omega``.
+    """
+
+    table = "disturbance"
+    amplitude_x: float = _p(0.5, "m/s", "nonnegative", doc="w_x amplitude")
+    amplitude_theta: float = _p(0.5, "rad/s", "nonnegative", doc="w_theta amplitude")
+    frequency: float = _p(2.0, "rad/s", "nonnegative", doc="true disturbance frequency")
+    phase_x: float = _p(1.0, "rad", "finite", doc="w_x phase")
+    phase_theta: float = _p(1.0, "rad", "finite", doc="w_theta phase")
+
+
+@dataclass(frozen=True)
+class Initial(_Table):
+    """Initial plant state (Sec. V); observer states start at z(0) = 0, integrals at 0."""
+
+    table = "initial"
+    x1: float = _p(0.1, "m", "finite")
+    x2: float = _p(0.0, "m/s", "finite")
+    x3: float = _p(math.pi / 12, "rad", "finite")
+    x4: float = _p(0.0, "rad/s", "finite")
+
+    def as_tuple(self) -> tuple[float, float, float, float]:
+        return (self.x1, self.x2, self.x3, self.x4)
+
+
+@dataclass(frozen=True)
+class Sim(_Table):
+    """Integration settings (NOTES.md items 7, 8) and the safety limits."""
+
+    table = "sim"
+    dt: float = _p(1e-4, "s", doc="fixed RK4 step")
+    t_final: float = _p(20.0, "s", doc="horizon")
+    dt_out: float = _p(1e-3, "s", doc="output sampling interval, a multiple of dt")
+    state_bound: float = _p(1e4, "SI", doc="abort when any state exceeds this magnitude")
+    u_max: float = _p(math.inf, "N m", "positive_or_inf", doc="torque limit (inf: none)")
+    boundary_layer: float = _p(
+        0.0, "surface units", "nonnegative", doc="0: exact sign; phi > 0: sat(sigma/phi)"
+    )
+    singular_tol: float = _p(
+        1e-3,
+        "1",
+        "fraction",
+        doc="stop when a law's denominator falls below this x its value at x=0",
+    )
+
+    def _check(self) -> None:
+        ratio = self.dt_out / self.dt
+        if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
+            raise ConfigError(
+                f"config: [sim] dt_out = {self.dt_out!r}: must be a whole multiple of dt = {self.dt!r}"
+            )
+        if self.t_final < self.dt:
+            raise ConfigError(f"config: [sim] t_final = {self.t_final!r}: must be >= dt")
+
+
+@dataclass(frozen=True)
+class Baselines(_Table):
+    """Gains of the baselines the paper argues against (claim P9)."""
+
+    table = "baselines"
+    lqr_x1_max: float = _p(0.1, "m", doc="Bryson's rule: acceptable |x1|")
+    lqr_x2_max: float = _p(1.0, "m/s", doc="Bryson's rule: acceptable |x2|")
+    lqr_x3_max: float = _p(math.pi / 12, "rad", doc="Bryson's rule: acceptable |x3|")
+    lqr_x4_max: float = _p(10.0, "rad/s", doc="Bryson's rule: acceptable |x4|")
+    lqr_u_max: float = _p(0.1, "N m", doc="Bryson's rule: acceptable |u|")
+    smc_lambda_x: float = _p(2.0, "1/s", doc="conventional SMC, cart surface slope")
+    smc_lambda_theta: float = _p(5.0, "1/s", doc="conventional SMC, rotor surface slope")
+    smc_alpha: float = _p(1.0, "1", "finite", doc="hierarchical weight of the cart surface")
+    smc_G: float = _p(5.0, "surface units/s", doc="conventional SMC switching gain")
+    smc_k: float = _p(5.0, "1/s", "nonnegative", doc="conventional SMC proportional reaching gain")
+
+
+_TABLES: dict[str, type[_Table]] = {
+    cls.table: cls
+    for cls in (Plant, Smc, Observer, Differentiator, Disturbance, Initial, Sim, Baselines)
+}
+
+
+@dataclass(frozen=True)
+class Config:
+    """The complete set of parameters of a run; every table defaults to the paper."""
+
+    plant: Plant = field(default_factory=Plant)
+    smc: Smc = field(default_factory=Smc)
+    observer: Observer = field(default_factory=Observer)
+    differentiator: Differentiator = field(default_factory=Differentiator)
+    disturbance: Disturbance = field(default_factory=Disturbance)
+    initial: Initial = field(default_factory=Initial)
+    sim: Sim = field(default_factory=Sim)
+    baselines: Baselines = field(default_factory=Baselines)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> Config:
+        """Build from nested ``{table: {key: value}}``; unknown tables or keys are errors."""
+        kwargs = {}
+        for table, values in data.items():
+            if table not in _TABLES:
+                raise ConfigError(
+                    f"config: unknown table [{table}] (allowed: {', '.join(_TABLES)})"
+                )
+            if not isinstance(values, dict):
+                raise ConfigError(f"config: [{table}] must be a table, got {values!r}")
+            kwargs[table] = _TABLES[table].from_dict(values)
+        return cls(**kwargs)
+
+    def to_dict(self) -> dict[str, dict[str, float]]:
+        return {name: getattr(self, name).to_dict() for name in _TABLES}
+
+    def replace(self, **tables: dict[str, Any]) -> Config:
+        """A copy with some values changed: ``cfg.replace(sim={"dt": 5e-5})``."""
+        data = self.to_dict()
+        for table, values in tables.items():
+            if table not in _TABLES:
+                raise ConfigError(f"config: unknown table [{table}]")
+            data[table] = {**data[table], **values}
+        return Config.from_dict(data)
+
+    def hash(self) -> str:
+        """Short SHA-256 of the canonical JSON of every value (provenance)."""
+        text = json.dumps(self.to_dict(), sort_keys=True, allow_nan=True)
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def load_config(path: str | Path | None) -> Config:
+    """Read a TOML config file; ``None`` gives the paper's defaults.
+
+    Raises
+    ------
+    ConfigError
+        On a file that does not parse, an unknown table or key, or a value that breaks its rule.
+    """
+    if path is None:
+        return Config()
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        raise ConfigError(f"config: file not found: {path}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"config: {path}: not valid TOML: {exc}") from None
+    return Config.from_dict(data)
