@@ -29,7 +29,8 @@ __all__ = [
 
 PLANT_SIGNALS = ("x1", "x2", "x3", "x4")
 OBSERVER_SIGNALS = (
-    "w_x", "w_theta", "w_hat_x", "w_hat_theta", "d_x0", "xi_x", "d_theta0", "xi_theta",
+    "w_x", "w_theta", "w_hat_x", "w_hat_theta", "z_x1", "z_x2", "z_theta1", "z_theta2",
+    "d_x0", "xi_x", "d_theta0", "xi_theta",
 )  # fmt: skip
 DOSMC_SIGNALS = ("sigma_x", "sigma_theta", "sigma_T")
 
@@ -286,6 +287,30 @@ register(
         source="Fig. 3(c), (d), (e), (f)",
     )
 )
+# NOTES.md item 1: the paper's differentiator gains (0.001) are far below Levant's condition.
+# The variants use Levant's (1998) recommendation lambda0 = 1.5 sqrt(L), lambda1 = 1.1 L for
+# |d^2 w_hat/dt^2| <= L, with L = a omega^2 = 0.5 * 2^2 = 2 (the steady harmonic estimate).
+LEVANT_GAINS = {"g0": 1.5 * 2**0.5, "g1": 1.1 * 2.0, "g2": 1.5 * 2**0.5, "g3": 1.1 * 2.0}
+register(
+    Scenario(
+        "dosmc-separate-levant",
+        "DO-SMC separate laws, differentiator gains meeting Levant's condition (NOTES item 1)",
+        "separate",
+        signals=("u_x", "u_theta", *DOSMC_SIGNALS),
+        tables={"differentiator": LEVANT_GAINS},
+        source="NOTES item 1 variant",
+    )
+)
+register(
+    Scenario(
+        "dosmc-single-levant",
+        "DO-SMC single law (27), differentiator gains meeting Levant's condition (NOTES item 1)",
+        "single",
+        signals=("u", *DOSMC_SIGNALS),
+        tables={"differentiator": LEVANT_GAINS},
+        source="NOTES item 1 variant",
+    )
+)
 register(
     Scenario(
         "dosmc-supertwisting",
@@ -322,15 +347,34 @@ def _lqr_gain(cfg: Config) -> np.ndarray:
 
 
 for _dist, _suffix, _words in ((True, "", "with w"), (False, "-nodist", "without w")):
-    register(Scenario(
-        f"lqr{_suffix}", f"Baseline: LQR on the linearisation (Bryson's rule), {_words}", "lqr",
-        disturbed=_dist, signals=("u",), gain=_lqr_gain, source="issue 4, claim P9",
-    ))
-    register(Scenario(
-        f"smc{_suffix}", f"Baseline: conventional hierarchical SMC, no observer, {_words}", "smc",
-        disturbed=_dist, signals=("u", *DOSMC_SIGNALS), source="issue 4, claim P9",
-    ))
-    register(Scenario(
-        f"ismc{_suffix}", f"Baseline: integral SMC, no observer, {_words}", "ismc",
-        disturbed=_dist, signals=("u", *DOSMC_SIGNALS), source="issue 4, claim P9",
-    ))
+    register(
+        Scenario(
+            f"lqr{_suffix}",
+            f"Baseline: LQR on the linearisation (Bryson's rule), {_words}",
+            "lqr",
+            disturbed=_dist,
+            signals=("u",),
+            gain=_lqr_gain,
+            source="issue 4, claim P9",
+        )
+    )
+    register(
+        Scenario(
+            f"smc{_suffix}",
+            f"Baseline: conventional hierarchical SMC, no observer, {_words}",
+            "smc",
+            disturbed=_dist,
+            signals=("u", *DOSMC_SIGNALS),
+            source="issue 4, claim P9",
+        )
+    )
+    register(
+        Scenario(
+            f"ismc{_suffix}",
+            f"Baseline: integral SMC, no observer, {_words}",
+            "ismc",
+            disturbed=_dist,
+            signals=("u", *DOSMC_SIGNALS),
+            source="issue 4, claim P9",
+        )
+    )

@@ -1,0 +1,74 @@
+import numpy as np
+import pytest
+
+import tora
+from tora.layout import LAWS
+from tora.scenarios import prepare, run_batch
+from tora.sim import Result, SimulationError, simulate_batch
+
+
+def test_result_names_and_npz_round_trip(tmp_path):
+    res = tora.run_scenario("dosmc-single", t_final=0.5)
+    for name in (
+        "t",
+        "x1",
+        "x2",
+        "x3",
+        "x4",
+        "u",
+        "w_x",
+        "w_theta",
+        "w_hat_x",
+        "w_hat_theta",
+        "sigma_x",
+        "sigma_theta",
+        "sigma_T",
+        "xi_x",
+        "xi_theta",
+    ):
+        assert name in res.names
+    assert res.t.size == 501 and res.t[1] == pytest.approx(1e-3)
+    back = Result.load(res.save(tmp_path / "r.npz"))
+    assert back.names == res.names and back.meta == res.meta
+    np.testing.assert_array_equal(back.sigma_T, res.sigma_T)
+    assert back.meta["scenario"] == "dosmc-single" and back.meta["dt"] == 1e-4
+
+
+def test_decimation_samples_the_same_trajectory():
+    fine = tora.run_scenario("dosmc-single", t_final=0.2, dt_out=1e-4)
+    coarse = tora.run_scenario("dosmc-single", t_final=0.2, dt_out=1e-2)
+    np.testing.assert_array_equal(coarse.x1, fine.x1[::100])
+    np.testing.assert_array_equal(coarse.u, fine.u[::100])
+
+
+def test_batch_equals_single_runs():
+    x0 = [[0.1, 0, np.pi / 12, 0], [0.05, 0.1, -0.2, 0], [-0.1, 0, 0.3, 1.0]]
+    batch = run_batch("dosmc-single", x0=x0, t_final=1.0, threads=2)
+    for row, res in zip(x0, batch, strict=True):
+        single = tora.run_scenario("dosmc-single", x0=row, t_final=1.0)
+        np.testing.assert_array_equal(res.x1, single.x1)
+        np.testing.assert_array_equal(res.u, single.u)
+
+
+def test_bound_stops_with_time_state_and_scenario():
+    with pytest.raises(SimulationError) as info:
+        tora.run_scenario("open-loop", state_bound=0.5)
+    exc = info.value
+    msg = str(exc)
+    assert "'open-loop'" in msg and "t = " in msg and "x3 = " in msg and "bound" in msg
+    assert 0 < exc.t < 20 and max(abs(v) for v in exc.state.values()) > 0.5
+    assert np.all(np.isfinite(exc.result.x3)) and exc.result.t[-1] <= exc.t
+
+
+def test_nonfinite_state_is_caught():
+    _, _, X0, p = prepare("open-loop")
+    X0 = X0.copy()
+    X0[3] = 1e200  # rotor rate: x4^2 overflows in f1
+    out = simulate_batch(X0, p, LAWS["none"], 1e-4, 0.01, 1e-3)
+    assert out.status[0] != 0
+
+
+def test_compiled_cache_is_on_disk():
+    from tora.jit import CACHE_DIR
+
+    assert any(CACHE_DIR.rglob("*.nbi")), f"no numba cache index under {CACHE_DIR}"
