@@ -1,4 +1,4 @@
-"""Command line: ``tora scenarios | simulate | metrics``.
+"""Command line: ``tora scenarios | simulate | metrics | analyze | compare``.
 
 Errors in the config or the arguments print one line naming the problem and exit 2,
 writing nothing; a run that diverges prints where and exits 1.
@@ -65,6 +65,53 @@ def _cmd_metrics(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_analyze(args: argparse.Namespace) -> int:
+    from .linear import analyze
+
+    a = analyze(load_config(args.config))
+    if args.json:
+        print(json.dumps(a, sort_keys=True, allow_nan=False))
+        return 0
+
+    def poles(ps: list) -> str:
+        return ", ".join(f"{re:.4g}{im:+.4g}j" for re, im in ps)
+
+    pl = a["plant"]
+    print(f"open-loop poles (x = 0): {poles(pl['open_loop_poles'])}")
+    print(f"controllability rank (torque): {pl['ctrb']['rank']} of 4")
+    print("observability rank by measured output: "
+          + ", ".join(f"{k}: {v}" for k, v in pl["obsv_rank"].items()))  # fmt: skip
+    for row in a["angles"]:
+        print(f"theta = {row['theta']:.4f} rad: ctrb rank {row['ctrb']['rank']}, "
+              f"b1 = {row['b1']:.3g}, cart frequency {row['cart_frequency']:.4g} rad/s")  # fmt: skip
+    for o in a["observers"]:
+        print(f"observer {o['axis']}: error poles {poles(o['poles'])}, zeta {o['zeta'][0]:.3f}, "
+              f"2 % time {o['t2_response']:.3g} s (envelope {o['t2_envelope']:.3g} s)")  # fmt: skip
+    for s in a["sliding"]:
+        print(f"sliding {s['state']} (kappa {s['kappa']:g}): poles {poles(s['poles'])}, "
+              f"predicted settling {s['settling_ideal']:.3g} s (w_hat = w), "
+              f"{s['settling_with_observer_error']:.3g} s (with observer error)")  # fmt: skip
+    lqr = a["lqr"]
+    print(f"LQR gain K = {lqr['K']}")
+    print(f"LQR closed-loop poles: {poles(lqr['closed_loop_poles'])}")
+    print(f"SMC surface c = {a['smc']['c']}, sliding poles {poles(a['smc']['sliding_poles'])}")
+    return 0
+
+
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from .compare import DEFAULT_NAMES, comparison_table, format_table
+
+    for name in args.names:
+        if name not in SCENARIOS:
+            raise ConfigError(f"unknown scenario {name!r}; known: {', '.join(SCENARIOS)}")
+    rows = comparison_table(args.names or DEFAULT_NAMES, load_config(args.config))
+    if args.json:
+        print(json.dumps(rows, sort_keys=True, allow_nan=False))
+    else:
+        print(format_table(rows))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="tora", description="DO-SMC of the TORA: simulate, measure, analyse."
@@ -85,6 +132,15 @@ def build_parser() -> argparse.ArgumentParser:
     p = named("metrics", "run one scenario and print its metrics")
     p.add_argument("--json", action="store_true", help="one JSON object")
     p.set_defaults(func=_cmd_metrics)
+    p = sub.add_parser("analyze", help="linear analysis (python-control) of plant, observer, LQR")
+    p.add_argument("--config", metavar="FILE", help="TOML file overriding parameters")
+    p.add_argument("--json", action="store_true", help="one JSON object")
+    p.set_defaults(func=_cmd_analyze)
+    p = sub.add_parser("compare", help="comparison table of scenarios (default: P9 baselines)")
+    p.add_argument("names", nargs="*", metavar="NAME", help="scenario names")
+    p.add_argument("--config", metavar="FILE", help="TOML file overriding parameters")
+    p.add_argument("--json", action="store_true", help="a JSON list of rows")
+    p.set_defaults(func=_cmd_compare)
     for register in _EXTRA_COMMANDS:
         register(sub)
     return parser

@@ -166,7 +166,11 @@ def supertwist_rhs(sigma_T, G_T2, phi):
 
 @njit
 def lqr_input(X, p):
-    """State feedback ``u = -K x`` of the LQR baseline (gain from :mod:`tora.linear`)."""
+    """State feedback ``u = -K x`` of the LQR baseline, clipped at ``[sim] u_max``.
+
+    ``K`` is :func:`tora.linear.lqr_gain`: ``ct.lqr`` on the linearisation at ``x = 0``
+    with Bryson's weights of ``[baselines]``.
+    """
     u = 0.0
     for i in range(4):
         u -= p[P_LQR + i] * X[i]
@@ -175,10 +179,10 @@ def lqr_input(X, p):
 
 @njit
 def smc_surfaces(X, p):
-    """Linear surfaces of the conventional hierarchical SMC baseline.
+    """Linear surfaces of the conventional hierarchical SMC baseline (no disturbance estimate).
 
-    ``s_x = lambda_x x1 + x2``, ``s_theta = lambda_theta x3 + x4``,
-    ``S = alpha s_x + s_theta`` (no disturbance estimate).
+    ``s_x = lambda_x x1 + x2``, ``s_theta = lambda_theta x3 + x4``, ``S = alpha s_x + s_theta``.
+    The weights are the Ackermann design of :func:`tora.linear.smc_surface_design`.
     """
     s_x = p[P_SMC_LX] * X[S_X1] + X[S_X2]
     s_th = p[P_SMC_LTH] * X[S_X3] + X[S_X4]
@@ -187,10 +191,36 @@ def smc_surfaces(X, p):
 
 @njit
 def smc_nominal(X, f1, b1, f2, b2, p):
-    """``S' = drift + gain u`` of the hierarchical surface for the undisturbed plant."""
+    """``S' = drift + gain u`` along the undisturbed plant (2): returns ``(drift, gain)``.
+
+    ``drift = alpha (lambda_x x2 + f1) + lambda_theta x4 + f2``, ``gain = alpha b1 + b2``;
+    ``gain`` cannot vanish while ``|alpha| < (M_x + m_e) / (m_e l)`` (about 256).
+    """
     a = p[P_SMC_ALPHA]
     drift = a * (p[P_SMC_LX] * X[S_X2] + f1) + p[P_SMC_LTH] * X[S_X4] + f2
     return drift, a * b1 + b2
+
+
+@njit
+def ismc_surface(S, int_s, k):
+    """Integral sliding variable of the ISMC baseline and its integral state's derivative.
+
+    ``S_I = S + int_s`` with ``int_s' = k S`` and ``int_s(0) = -S(x0)``: ``int_s`` cancels
+    what the nominal loop ``S' = -k S`` would do, so ``S_I = 0`` from ``t = 0`` (no reaching
+    phase; Utkin and Shi, 1996). Returns ``(S_I, int_s')``.
+    """
+    return S + int_s, k * S
+
+
+@njit
+def smc_law(drift, gain, S, s_switch, k, G, phi, den_min, u_max):
+    """Conventional SMC law: equivalent control, linear reaching and switching on ``s_switch``.
+
+    ``u = -(drift + k S + G sgn(s_switch)) / gain``, which gives
+    ``S' = -k S - G sgn(s_switch)`` on the undisturbed plant. ``s_switch`` is ``S`` for the
+    conventional SMC and ``S_I`` of :func:`ismc_surface` for the integral SMC.
+    """
+    return guarded_input(drift + k * S + G * switch(s_switch, phi), gain, den_min, u_max)
 
 
 @njit
@@ -214,18 +244,15 @@ def control(law, X, f1, b1, f2, b2, w_hat_x, w_hat_th, xi_x, xi_th, p, y, dX):
     if law == LAW_SMC or law == LAW_ISMC:
         s_x, s_th, S = smc_surfaces(X, p)
         drift, gain = smc_nominal(X, f1, b1, f2, b2, p)
+        s_switch = S
         if law == LAW_ISMC:
-            # integral SMC: S_I = S + int_s, int_s' = -(S' of the nominal closed loop without
-            # the switching term) = k S, so S_I(0) = 0 when int_s(0) = -S(0)
-            S_I = S + X[S_IS]
-            dX[S_IS] = p[P_SMC_K] * S
-            y[Y_ST] = S_I
-            num = drift + p[P_SMC_K] * S + p[P_SMC_G] * switch(S_I, phi)
-        else:
-            y[Y_ST] = S
-            num = drift + p[P_SMC_K] * S + p[P_SMC_G] * switch(S, phi)
-        y[Y_SX], y[Y_STH] = s_x, s_th
-        u, status = guarded_input(num, gain, p[P_B1_MIN], u_max)
+            s_switch, dX[S_IS] = ismc_surface(S, X[S_IS], p[P_SMC_K])
+        y[Y_SX], y[Y_STH], y[Y_ST] = s_x, s_th, s_switch
+        # gain = alpha b1 + b2 never vanishes for the designed alpha (smc_nominal): b1_min
+        # only guards against a user-configured alpha near (M_x + m_e) / (m_e l)
+        u, status = smc_law(
+            drift, gain, S, s_switch, p[P_SMC_K], p[P_SMC_G], phi, p[P_B1_MIN], u_max
+        )
         y[Y_U] = u
         return u, u, status
 

@@ -210,7 +210,7 @@ class Sim(_Table):
     dt: float = _p(1e-4, "s", doc="fixed RK4 step")
     t_final: float = _p(20.0, "s", doc="horizon")
     dt_out: float = _p(1e-3, "s", doc="output sampling interval, a multiple of dt")
-    state_bound: float = _p(1e4, "SI", doc="abort when any state exceeds this magnitude")
+    state_bound: float = _p(1e4, "SI", doc="abort when a plant state x1..x4 exceeds this magnitude")
     u_max: float = _p(math.inf, "N m", "positive_or_inf", doc="torque limit (inf: none)")
     boundary_layer: float = _p(
         0.0, "surface units", "nonnegative", doc="0: exact sign; phi > 0: sat(sigma/phi)"
@@ -234,19 +234,42 @@ class Sim(_Table):
 
 @dataclass(frozen=True)
 class Baselines(_Table):
-    """Gains of the baselines the paper argues against (claim P9)."""
+    """Gains of the baselines the paper argues against (claim P9), designed by stated rules.
+
+    LQR (:func:`tora.linear.lqr_gain`), Bryson's rule ``Q = diag(1 / x_max^2)``,
+    ``R = 1 / u_max^2`` with: ``x1_max`` the initial cart offset (the thing to remove),
+    ``x2_max = 1 m/s`` (about ``omega_n x1_max``, the free oscillation's speed at that
+    amplitude), ``x3_max = pi/2`` (the rotor may swing up to the angle where the
+    linearisation loses the cart, :func:`tora.linear.controllability_vs_angle`),
+    ``x4_max = 10 rad/s`` and ``u_max = 0.15 N m``, the peak torque of ``dosmc-single``
+    (0.143 N m) rounded up, so that the baseline gets the proposed law's torque budget.
+
+    Conventional / integral SMC (:func:`tora.laws.smc_surfaces`): the linear surface
+    ``S = alpha (lambda_x x1 + x2) + lambda_theta x3 + x4`` is placed by Ackermann's formula
+    for sliding surfaces (:func:`tora.linear.smc_surface_design`) so that the sliding motion
+    on ``S = 0`` has the three slowest LQR closed-loop poles, and the reaching rate ``k`` is
+    the remaining (fastest, real) LQR pole: without the switching term the linearised SMC
+    loop *is* the LQR loop, so the baselines differ only in how they treat ``w``. The
+    defaults below are that design for the default plant (a test re-derives them);
+    ``lambda_x`` comes out negative: the cart surface alone is unstable, only the coupled
+    surface is stable. ``G`` is 1.5 x the bound of the disturbance's contribution to
+    ``S'``, ``|alpha lambda_x| a_x + |lambda_theta| a_theta`` with ``a = 0.5``: the
+    standard sufficient condition for reaching and keeping ``S = 0``.
+    """
 
     table = "baselines"
-    lqr_x1_max: float = _p(0.1, "m", doc="Bryson's rule: acceptable |x1|")
+    lqr_x1_max: float = _p(0.1, "m", doc="Bryson's rule: acceptable |x1| (= x1(0))")
     lqr_x2_max: float = _p(1.0, "m/s", doc="Bryson's rule: acceptable |x2|")
-    lqr_x3_max: float = _p(math.pi / 12, "rad", doc="Bryson's rule: acceptable |x3|")
+    lqr_x3_max: float = _p(math.pi / 2, "rad", doc="Bryson's rule: acceptable |x3|")
     lqr_x4_max: float = _p(10.0, "rad/s", doc="Bryson's rule: acceptable |x4|")
-    lqr_u_max: float = _p(0.1, "N m", doc="Bryson's rule: acceptable |u|")
-    smc_lambda_x: float = _p(2.0, "1/s", doc="conventional SMC, cart surface slope")
-    smc_lambda_theta: float = _p(5.0, "1/s", doc="conventional SMC, rotor surface slope")
-    smc_alpha: float = _p(1.0, "1", "finite", doc="hierarchical weight of the cart surface")
-    smc_G: float = _p(5.0, "surface units/s", doc="conventional SMC switching gain")
-    smc_k: float = _p(5.0, "1/s", "nonnegative", doc="conventional SMC proportional reaching gain")
+    lqr_u_max: float = _p(0.15, "N m", doc="Bryson's rule: acceptable |u| (DO-SMC peak)")
+    smc_lambda_x: float = _p(-16.08278, "1/s", "finite", doc="conventional SMC, cart surface slope")
+    smc_lambda_theta: float = _p(6.391638, "1/s", doc="conventional SMC, rotor surface slope")
+    smc_alpha: float = _p(7.478908, "1", "finite", doc="hierarchical weight of the cart surface")
+    smc_G: float = _p(95.00496, "surface units/s", doc="conventional SMC switching gain")
+    smc_k: float = _p(
+        27.27546, "1/s", "nonnegative", doc="conventional SMC proportional reaching gain"
+    )
 
 
 _TABLES: dict[str, type[_Table]] = {

@@ -341,10 +341,15 @@ register(
 
 
 def _lqr_gain(cfg: Config) -> np.ndarray:
+    """``ct.lqr`` gain of the scenario's own config (late import: python-control is slow)."""
     from .linear import lqr_gain
 
     return lqr_gain(cfg)
 
+
+# Baselines of claim P9 (issue 4), same initial state, disturbance and horizon as
+# dosmc-single; the design rules are in the docstring of tora.params.Baselines. Each runs
+# with the disturbance and without it (-nodist), with the same gains.
 
 for _dist, _suffix, _words in ((True, "", "with w"), (False, "-nodist", "without w")):
     register(
@@ -361,7 +366,7 @@ for _dist, _suffix, _words in ((True, "", "with w"), (False, "-nodist", "without
     register(
         Scenario(
             f"smc{_suffix}",
-            f"Baseline: conventional hierarchical SMC, no observer, {_words}",
+            f"Baseline: conventional SMC, linear surface on the LQR poles, no observer, {_words}",
             "smc",
             disturbed=_dist,
             signals=("u", *DOSMC_SIGNALS),
@@ -371,7 +376,7 @@ for _dist, _suffix, _words in ((True, "", "with w"), (False, "-nodist", "without
     register(
         Scenario(
             f"ismc{_suffix}",
-            f"Baseline: integral SMC, no observer, {_words}",
+            f"Baseline: integral SMC (same surface), no observer, {_words}",
             "ismc",
             disturbed=_dist,
             signals=("u", *DOSMC_SIGNALS),
