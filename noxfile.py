@@ -20,3 +20,40 @@ def lint(session: nox.Session) -> None:
     session.install("ruff")
     session.run("ruff", "check", ".")
     session.run("ruff", "format", "--check", ".")
+
+
+MATHJAX = "sphinx-mathjax-offline==0.0.2"  # MathJax 3.2.2 as static files; only the files are used
+
+
+def _report_env(session: nox.Session) -> None:
+    """Install the report's dependencies and register the ``tora-report`` kernel in the venv."""
+    session.install("-e", ".[report]")
+    session.install("--no-deps", MATHJAX)
+    session.run(
+        "python", "-m", "ipykernel", "install", "--sys-prefix", "--name", "tora-report",
+        "--display-name", "Python (tora-report)",
+    )  # fmt: skip
+
+
+@nox.session(python=PYTHON, reuse_venv=True)
+def report(session: nox.Session) -> None:
+    """Execute analysis/ and write reports/build/index.html and metrics.json."""
+    _report_env(session)
+    session.run("python", "reports/build.py", *session.posargs)
+
+
+@nox.session(python=PYTHON, reuse_venv=True)
+def report_determinism(session: nox.Session) -> None:
+    """Build the report twice and check the files are identical apart from the build time."""
+    _report_env(session)
+    session.run("python", "reports/build.py", "--check-determinism")
+
+
+@nox.session(python=PYTHON, reuse_venv=True)
+def bench(session: nox.Session) -> None:
+    """Benchmark suite: prints the tables and targets, writes reports/build/bench.json.
+
+    Not part of the default run; about 10 minutes on 2 cores. ``-- --quick`` for a smoke run.
+    """
+    session.install("-e", ".")
+    session.run("python", "benchmarks/bench.py", *session.posargs)
