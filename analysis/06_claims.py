@@ -24,24 +24,14 @@ import html
 from IPython.display import HTML, Markdown, display
 
 import tora
-from tora.claims import evaluate_claims
+from tora.claims import evaluate_claims, format_value
 from tora.provenance import provenance
 
 cfg = tora.Config()
 claims = evaluate_claims(cfg)
 
 
-def fmt(value):
-    """A measured value or a paper value as text."""
-    if value is None:
-        return "—"
-    if isinstance(value, float):
-        return f"{value:.4g}"
-    if isinstance(value, dict):
-        return "; ".join(f"{k} = {fmt(v)}" for k, v in value.items())
-    if isinstance(value, list | tuple):
-        return "; ".join(fmt(v) for v in value)
-    return str(value)
+fmt = format_value
 
 
 COLOURS = {

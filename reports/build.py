@@ -183,15 +183,9 @@ def execute(path: Path, kernel: str) -> Any:
 
 # --- the first section -------------------------------------------------------------------
 def _fmt(v: Any) -> str:
-    if v is None:
-        return "—"
-    if isinstance(v, float):
-        return f"{v:.4g}"
-    if isinstance(v, dict):
-        return ", ".join(f"{k} = {_fmt(x)}" for k, x in v.items())
-    if isinstance(v, list | tuple):
-        return ", ".join(_fmt(x) for x in v)
-    return str(v)
+    from tora.claims import format_value
+
+    return format_value(v, sep=", ")
 
 
 def _short(v: Any, limit: int = 200) -> str:

@@ -21,7 +21,15 @@ from .params import Config
 from .scenarios import SCENARIOS, run_batch, run_scenario
 from .sim import Result, SimulationError
 
-__all__ = ["CLAIMS_FILE", "Runs", "all_metrics", "evaluate_claims", "load_claims", "within"]
+__all__ = [
+    "CLAIMS_FILE",
+    "Runs",
+    "all_metrics",
+    "evaluate_claims",
+    "format_value",
+    "load_claims",
+    "within",
+]
 
 CLAIMS_FILE = Path(__file__).with_name("claims.toml")
 REPRODUCED = "reproduced"
@@ -82,6 +90,19 @@ def signal(res: Result, name: str) -> np.ndarray:
         axis = name[3:]
         return res[f"w_{axis}"] - res[f"w_hat_{axis}"]
     return res[name]
+
+
+def format_value(value: Any, sep: str = "; ") -> str:
+    """A measured or paper value as short text (report tables): 4 significant digits."""
+    if value is None:
+        return "—"
+    if isinstance(value, float):
+        return f"{value:.4g}"
+    if isinstance(value, dict):
+        return sep.join(f"{k} = {format_value(v, sep)}" for k, v in value.items())
+    if isinstance(value, list | tuple):
+        return sep.join(format_value(v, sep) for v in value)
+    return str(value)
 
 
 def _fmt(v: float | None, unit: str = "") -> str:
