@@ -5,6 +5,15 @@ states) is one state vector (layout in :mod:`tora.layout`), advanced by classica
 a fixed step: sliding-mode laws switch with ``sign``, which makes adaptive solvers crawl.
 A batch of trajectories (different initial states and/or parameter vectors) runs in one
 call, in parallel over the trajectories.
+
+Performance notes (measured in ``benchmarks/bench.py``, ``docs/performance.md``): numba
+reference-counts every array it passes between compiled functions with an atomic
+increment/decrement; in a right-hand side called 800 000 times per 20 s run those atomics
+cost about a third of the run time. The hot loop therefore works on *unowned* aliases of
+its arrays (:func:`_unowned`: same data, no reference count), which stay valid because
+their owners are arguments of the function for its whole duration, and the right-hand
+side with its law dispatcher is inlined into the loop at numba-IR level. Neither changes
+the arithmetic: results are bit-for-bit those of the straightforward loop.
 """
 
 from __future__ import annotations
@@ -19,6 +28,8 @@ from typing import Any
 
 import numba
 import numpy as np
+from numba import types
+from numba.extending import intrinsic
 
 from .jit import njit, njit_cached
 from .laws import BOUND, NONFINITE, OK, STATUS_TEXT, control
@@ -56,12 +67,47 @@ from .plant import eq2_terms, plant_rhs
 
 __all__ = ["Result", "SimulationError", "closed_loop", "simulate_batch"]
 
+# Same settings as tora.jit.njit, plus inlining into the caller at numba-IR level (the
+# function stays callable from Python and keeps its ``py_func``).
+_njit_inline = numba.njit(inline="always", cache=False, fastmath=False, error_model="numpy")
 
-@njit
+# The law dispatcher, inlined: the same Python function as tora.laws.control, compiled
+# into closed_loop instead of being called through a function boundary.
+_control = _njit_inline(control.py_func)
+
+
+@intrinsic
+def _unowned(typingctx, arr):
+    """Alias of the array ``arr`` with no owner (NULL meminfo): numba skips its refcounting.
+
+    The alias is valid only while the owner of ``arr`` is alive; use it only inside a
+    function that receives that owner as an argument.
+    """
+    if not isinstance(arr, types.Array):
+        return None
+
+    def codegen(context, builder, sig, args):
+        src = context.make_array(sig.args[0])(context, builder, value=args[0])
+        out = context.make_array(sig.return_type)(context, builder)
+        context.populate_array(
+            out,
+            data=src.data,
+            shape=src.shape,
+            strides=src.strides,
+            itemsize=src.itemsize,
+            meminfo=None,
+        )
+        return out._getvalue()
+
+    return arr(arr), codegen
+
+
+@_njit_inline
 def closed_loop(t, X, p, law, dX, y):
     """Right-hand side of the whole closed loop; fills ``dX`` and the signals ``y``.
 
-    Returns the law's status (``OK`` or ``SINGULAR``).
+    Returns the law's status (``OK`` or ``SINGULAR``). Compiled into the simulator's loop;
+    also callable from Python (one compiled call per evaluation).
     """
     x1, x2, x3, x4 = X[S_X1], X[S_X2], X[S_X3], X[S_X4]
     w_x, w_th = disturbance(t, p)
@@ -72,7 +118,7 @@ def closed_loop(t, X, p, law, dX, y):
     for i in range(dX.shape[0]):
         dX[i] = 0.0
     f1, b1, f2, b2 = eq2_terms(x1, x2, x3, x4, p)
-    u_c, u_r, status = control(law, X, f1, b1, f2, b2, w_hat_x, w_hat_th, xi_x, xi_th, p, y, dX)
+    u_c, u_r, status = _control(law, X, f1, b1, f2, b2, w_hat_x, w_hat_th, xi_x, xi_th, p, y, dX)
     dX[S_X1], dX[S_X2], dX[S_X3], dX[S_X4] = plant_rhs(x1, x2, x3, x4, u_c, u_r, w_x, w_th, p)
     exo_observer_rhs(X, S_ZX, x1, x2, p, P_OBSX, dX)
     exo_observer_rhs(X, S_ZTH, x3, x4, p, P_OBSTH, dX)
@@ -89,48 +135,62 @@ def closed_loop(t, X, p, law, dX, y):
 @njit
 def _run_one(X0, p, law, dt, n_steps, decim, out_X, out_Y, X_stop):
     """Integrate one trajectory; returns ``(status, step index where it stopped)``."""
+    work = np.empty((6, X0.shape[0]))  # X, Xs, k1..k4
+    ys = np.zeros((2, N_SIGNAL))  # y, y_scratch
+    return _integrate(X0, p, law, dt, n_steps, decim, out_X, out_Y, X_stop, work, ys)
+
+
+@njit
+def _integrate(X0, p_, law, dt, n_steps, decim, out_X_, out_Y_, X_stop_, work, ys):
+    """The RK4 loop of :func:`_run_one` on unowned aliases of its arguments.
+
+    Every array here is an argument or a view of one, so the caller keeps its owner
+    alive for the whole call and the aliases of :func:`_unowned` stay valid. The four
+    stages share one call site of :func:`closed_loop` (inlined once: less to compile).
+    """
     n = X0.shape[0]
-    X = X0.copy()
-    Xs = np.empty(n)
-    k1 = np.empty(n)
-    k2 = np.empty(n)
-    k3 = np.empty(n)
-    k4 = np.empty(n)
-    y = np.zeros(N_SIGNAL)
-    y_scratch = np.zeros(N_SIGNAL)
+    X = _unowned(work[0])
+    Xs = _unowned(work[1])
+    K = _unowned(work[2:6])  # k1..k4
+    y = _unowned(ys[0])
+    y_scratch = _unowned(ys[1])
+    p = _unowned(p_)
+    out_X = _unowned(out_X_)
+    out_Y = _unowned(out_Y_)
+    X_stop = _unowned(X_stop_)
+    X[:] = X0
     bound = p[P_BOUND]
     for k in range(n_steps + 1):
         t = k * dt
         for i in range(N_SIGNAL):
             y[i] = 0.0
-        status = closed_loop(t, X, p, law, k1, y)
-        if k % decim == 0:
-            j = k // decim
-            out_X[j, :] = X
-            out_Y[j, :] = y
+        status = OK
+        for s in range(4):
+            if s == 0:  # k1 at (t, X): also the recorded sample
+                status = closed_loop(t, X, p, law, K[0], y)
+                if k % decim == 0:
+                    j = k // decim
+                    out_X[j, :] = X
+                    out_Y[j, :] = y
+                if status != OK:
+                    X_stop[:] = X
+                    return status, k
+                if k == n_steps:
+                    return OK, n_steps
+            else:  # k2, k3 at t + dt/2 from k1, k2; k4 at t + dt from k3
+                c = 1.0 if s == 3 else 0.5
+                for i in range(n):
+                    Xs[i] = X[i] + c * dt * K[s - 1, i]
+                status = max(status, closed_loop(t + c * dt, Xs, p, law, K[s], y_scratch))
         if status != OK:
             X_stop[:] = X
             return status, k
-        if k == n_steps:
-            break
-        for i in range(n):
-            Xs[i] = X[i] + 0.5 * dt * k1[i]
-        s2 = closed_loop(t + 0.5 * dt, Xs, p, law, k2, y_scratch)
-        for i in range(n):
-            Xs[i] = X[i] + 0.5 * dt * k2[i]
-        s3 = closed_loop(t + 0.5 * dt, Xs, p, law, k3, y_scratch)
-        for i in range(n):
-            Xs[i] = X[i] + dt * k3[i]
-        s4 = closed_loop(t + dt, Xs, p, law, k4, y_scratch)
-        if s2 != OK or s3 != OK or s4 != OK:
-            X_stop[:] = X
-            return max(s2, max(s3, s4)), k
         bad = OK
         for i in range(n):
-            X[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+            X[i] += dt / 6.0 * (K[0, i] + 2.0 * K[1, i] + 2.0 * K[2, i] + K[3, i])
             if not math.isfinite(X[i]):
                 bad = NONFINITE
-            elif abs(X[i]) > bound and bad == OK:
+            elif i < 4 and abs(X[i]) > bound and bad == OK:  # the bound is on the plant
                 bad = BOUND
         if bad != OK:
             X_stop[:] = X
@@ -184,9 +244,11 @@ def simulate_batch(
     threads : int, optional
         numba threads for the batch (default: numba's default, all cores).
     """
-    X0 = np.ascontiguousarray(np.atleast_2d(X0), dtype=float)
+    # always fresh, writable, C-contiguous copies: a read-only array (np.broadcast_to of a
+    # single parameter vector is one) has another numba type, hence another compilation
+    X0 = np.array(np.atleast_2d(X0), dtype=float, order="C")
     n = X0.shape[0]
-    P = np.ascontiguousarray(np.broadcast_to(np.atleast_2d(P), (n, np.shape(P)[-1])), dtype=float)
+    P = np.array(np.broadcast_to(np.atleast_2d(P), (n, np.shape(P)[-1])), dtype=float, order="C")
     n_steps = round(t_final / dt)
     decim = max(1, round(dt_out / dt))
     n_out = n_steps // decim + 1
@@ -199,19 +261,22 @@ def simulate_batch(
     if threads is not None:
         numba.set_num_threads(threads)
     try:
-        _run_batch(
-            X0,
-            P,
-            np.int64(law),
-            float(dt),
-            np.int64(n_steps),
-            np.int64(decim),
-            out_X,
-            out_Y,
-            status,
-            k_stop,
-            X_stop,
-        )
+        # chunks of one trajectory: a thread takes the next trajectory when it is free,
+        # so early-stopping trajectories or a busy core do not leave a thread idle
+        with numba.parallel_chunksize(1):
+            _run_batch(
+                X0,
+                P,
+                np.int64(law),
+                float(dt),
+                np.int64(n_steps),
+                np.int64(decim),
+                out_X,
+                out_Y,
+                status,
+                k_stop,
+                X_stop,
+            )
     finally:
         numba.set_num_threads(previous)
     t = np.arange(n_out) * decim * dt

@@ -1,0 +1,735 @@
+"""Benchmark suite: the compiled simulator against what a user would otherwise run.
+
+``nox -s bench`` (or ``python benchmarks/bench.py``) prints Markdown tables and writes
+``reports/build/bench.json``. Every comparison is measured in the same process run, on the
+same closed loop (scenario ``dosmc-single``, 20 s horizon) and against the same reference:
+the project's own simulator at ``dt / 2``.
+
+What is compared
+----------------
+- ``tora`` warm: :func:`tora.sim.simulate_batch` after compilation, one trajectory, one
+  thread, best of several repeats. Cold: the first call in a fresh ``python -c`` process,
+  with an empty numba cache and with the cache that process left behind.
+- Pure-Python RK4: the same fixed-step RK4 written as a first implementation would be
+  (numpy arrays, a Python loop), on the *same* right-hand side, de-compiled: every numba
+  function in :func:`tora.sim.closed_loop`'s call tree is replaced by its ``py_func``
+  (:func:`pure_python`), so no model equation is re-typed here. A second row runs the
+  same Python loop calling the compiled ``closed_loop`` dispatcher once per evaluation.
+- python-control: ``ct.input_output_response`` on a ``ct.nlsys`` whose update function
+  calls the compiled ``closed_loop`` (all 16 states), with ``RK45`` on the exact-``sign``
+  law and ``LSODA`` on the boundary-layer law; ``scipy.integrate.solve_ivp`` directly on
+  the same right-hand side. Each run is capped: the right-hand side raises once the
+  wall-clock cap is exceeded, and the table says "did not finish in N s".
+- Batches of perturbed initial states, N = 1, 10, 100, 1000, with 1 and 2 threads; cost
+  against the horizon T, against 1/dt and against N.
+
+Accuracy is the maximum absolute difference of ``x1`` (m) and ``theta`` (rad) from the
+``dt / 2`` reference on the 1 ms output grid.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import textwrap
+import time
+import types
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numba
+import numpy as np
+from numba.core.registry import CPUDispatcher
+
+from tora import sim
+from tora.layout import LAWS, N_SIGNAL
+from tora.scenarios import prepare
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENARIO = "dosmc-single"
+T_FINAL = 20.0  # s
+DT = 1e-4  # s
+DT_OUT = 1e-3  # s, the scenario's output grid, on which errors are measured
+BATCH_DT_OUT = 1e-2  # s, output grid of the batch rows (integration step unchanged)
+TOL = 1e-3  # m / rad: max |x1|, |theta| difference the claims tests accept
+BOUNDARY_LAYER = 0.05  # phi of the boundary-layer law used for LSODA
+CAP = 60.0  # s, wall-clock cap of each python-control / solve_ivp run
+SPEEDUP_TARGET = 100.0
+BATCH_TARGET = 60.0  # s for 1000 runs on 2 cores
+LAW = LAWS["single"]
+
+
+# --- the baselines ------------------------------------------------------------------------
+def pure_python(fn: Callable, _memo: dict | None = None) -> Callable:
+    """Pure-Python twin of a numba function: its ``py_func``, with every numba function it
+    calls (recursively, through its globals) replaced by its own pure-Python twin.
+
+    Parameters
+    ----------
+    fn : numba dispatcher or function
+
+    Returns
+    -------
+    function
+        Runs the same source line for line in the interpreter; nothing is compiled.
+    """
+    memo = {} if _memo is None else _memo
+    f = getattr(fn, "py_func", fn)
+    if f in memo:
+        return memo[f]
+    glob = dict(f.__globals__)
+    twin = types.FunctionType(f.__code__, glob, f.__name__, f.__defaults__, f.__closure__)
+    memo[f] = twin
+    for name in f.__code__.co_names:
+        value = glob.get(name)
+        if isinstance(value, CPUDispatcher):
+            glob[name] = pure_python(value, memo)
+    return twin
+
+
+def rk4_python(
+    rhs: Callable,
+    X0: np.ndarray,
+    p: np.ndarray,
+    law: int,
+    dt: float,
+    t_final: float,
+    dt_out: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Straightforward fixed-step RK4 in Python: what a first implementation would be.
+
+    Same step formula, same operation order as the compiled loop; no early-stop checks.
+
+    Parameters
+    ----------
+    rhs : callable
+        ``rhs(t, X, p, law, dX, y)`` writing ``dX`` (:func:`tora.sim.closed_loop` or its
+        :func:`pure_python` twin).
+    X0, p : ndarray
+        Initial closed-loop state and parameter vector.
+    law : int
+        Law code.
+    dt, t_final, dt_out : float
+        Step, horizon and output interval (s).
+
+    Returns
+    -------
+    t : ndarray (samples,)
+    X : ndarray (samples, states)
+    """
+    n_steps = round(t_final / dt)
+    decim = max(1, round(dt_out / dt))
+    X = np.array(X0, dtype=float)
+    k1, k2, k3, k4 = (np.zeros_like(X) for _ in range(4))
+    y = np.zeros(N_SIGNAL)
+    out = np.zeros((n_steps // decim + 1, X.size))
+    for k in range(n_steps + 1):
+        t = k * dt
+        if k % decim == 0:
+            out[k // decim] = X
+        if k == n_steps:
+            break
+        rhs(t, X, p, law, k1, y)
+        rhs(t + 0.5 * dt, X + 0.5 * dt * k1, p, law, k2, y)
+        rhs(t + 0.5 * dt, X + 0.5 * dt * k2, p, law, k3, y)
+        rhs(t + dt, X + dt * k3, p, law, k4, y)
+        X += dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    return np.arange(out.shape[0]) * decim * dt, out
+
+
+class CapExceeded(RuntimeError):
+    """Raised by :class:`CountingRHS` once the wall-clock cap is exceeded."""
+
+
+class CountingRHS:
+    """``f(t, x) -> dx/dt`` of the closed loop for scipy, counting its evaluations.
+
+    Calls the compiled :func:`tora.sim.closed_loop`; raises :class:`CapExceeded` when the
+    run has taken longer than ``cap`` seconds, so a crawling solver stays bounded.
+    """
+
+    def __init__(self, p: np.ndarray, law: int, cap: float):
+        self.p, self.law, self.cap = p, law, cap
+        self.n = 0
+        self.t_max = 0.0
+        self.y = np.zeros(N_SIGNAL)
+        self.t0 = time.perf_counter()
+
+    def __call__(self, t: float, x: np.ndarray) -> np.ndarray:
+        self.n += 1
+        self.t_max = max(self.t_max, t)
+        if self.n % 256 == 0 and time.perf_counter() - self.t0 > self.cap:
+            raise CapExceeded
+        dX = np.empty(x.shape[0])
+        sim.closed_loop(t, np.ascontiguousarray(x, dtype=float), self.p, self.law, dX, self.y)
+        return dX
+
+
+# --- measurements -------------------------------------------------------------------------
+def setup(boundary_layer: float = 0.0, **overrides: Any) -> tuple[np.ndarray, np.ndarray]:
+    """``(X0, p)`` of the benchmark closed loop (``dosmc-single`` with ``[sim]`` overrides)."""
+    _, _, X0, p = prepare(SCENARIO, boundary_layer=boundary_layer, **overrides)
+    return X0, p
+
+
+def run_tora(X0, p, dt=DT, t_final=T_FINAL, dt_out=DT_OUT, threads=1) -> sim.BatchOutput:
+    """One call of the compiled batch simulator; raises if a trajectory stopped early."""
+    out = sim.simulate_batch(X0, p, LAW, dt, t_final, dt_out, threads=threads)
+    if np.any(out.status != 0):
+        raise RuntimeError(f"benchmark trajectory stopped early: {out.status}")
+    return out
+
+
+def best_time(fn: Callable[[], Any], repeats: int) -> tuple[float, float]:
+    """``(best, median)`` wall time of ``repeats`` calls of ``fn``."""
+    ts = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        ts.append(time.perf_counter() - t0)
+    return min(ts), float(np.median(ts))
+
+
+def errors(t: np.ndarray, X: np.ndarray, ref: sim.BatchOutput) -> tuple[float, float]:
+    """Max ``|x1 - x1_ref|`` and ``|theta - theta_ref|`` on the reference's output grid.
+
+    ``X`` is (samples, states) on the times ``t``; they must lie on the reference grid.
+    """
+    idx = np.rint(t / (ref.t[1] - ref.t[0])).astype(int)
+    R = ref.X[0, idx]
+    return float(np.max(np.abs(X[:, 0] - R[:, 0]))), float(np.max(np.abs(X[:, 2] - R[:, 2])))
+
+
+def run_scipy(tool: str, method: str, phi: float, rtol: float, atol: float, ref, cap: float):
+    """One python-control or ``solve_ivp`` run of the closed loop; a result row (dict)."""
+    import scipy.integrate
+
+    X0, p = setup(phi)
+    t_eval = np.arange(round(T_FINAL / DT_OUT) + 1) * DT_OUT
+    f = CountingRHS(p, LAW, cap)
+    row = {
+        "tool": tool,
+        "method": method,
+        "law": "exact sign" if phi == 0 else f"boundary layer phi={phi:g}",
+        "law_phi": phi,
+        "rtol": rtol,
+        "atol": atol,
+        "cap_s": cap,
+    }
+    t0 = time.perf_counter()
+    try:
+        if tool == "python-control":
+            import control as ct
+
+            sys_ = ct.nlsys(
+                lambda t, x, u, params: f(t, x),
+                None,
+                states=X0.size,
+                inputs=0,
+                outputs=X0.size,
+                name="tora_closed_loop",
+            )
+            f.t0 = t0 = time.perf_counter()
+            res = ct.input_output_response(
+                sys_,
+                T=t_eval,
+                X0=X0,
+                solve_ivp_method=method,
+                solve_ivp_kwargs={"rtol": rtol, "atol": atol},
+            )
+            t_out, X = np.asarray(res.time), np.asarray(res.states).T
+        else:
+            f.t0 = t0 = time.perf_counter()
+            sol = scipy.integrate.solve_ivp(
+                f, (0.0, T_FINAL), X0, method=method, t_eval=t_eval, rtol=rtol, atol=atol
+            )
+            if not sol.success:
+                raise RuntimeError(sol.message)
+            t_out, X = sol.t, sol.y.T
+        row["time_s"] = time.perf_counter() - t0
+        row["finished"] = True
+        row["err_x1"], row["err_theta"] = errors(t_out, X, ref)
+    except CapExceeded:
+        row["time_s"] = time.perf_counter() - t0
+        row["finished"] = False
+        row["reached_t"] = f.t_max
+        row["err_x1"] = row["err_theta"] = None
+    row["n_rhs"] = f.n
+    return row
+
+
+def cold_start(cache_root: Path) -> dict[str, Any]:
+    """Import time, first-call time and warm-call time in a fresh ``python -c`` process."""
+    code = textwrap.dedent(
+        f"""
+        import json, time
+        t0 = time.perf_counter()
+        from tora import sim
+        from tora.jit import CACHE_DIR
+        from tora.scenarios import prepare
+        t1 = time.perf_counter()
+        _, _, X0, p = prepare({SCENARIO!r})
+        t2 = time.perf_counter()
+        sim.simulate_batch(X0, p, {LAW}, {DT!r}, {T_FINAL!r}, {DT_OUT!r}, threads=1)
+        t3 = time.perf_counter()
+        sim.simulate_batch(X0, p, {LAW}, {DT!r}, {T_FINAL!r}, {DT_OUT!r}, threads=1)
+        t4 = time.perf_counter()
+        st = sim._run_batch.stats
+        print(json.dumps({{"import_s": t1 - t0, "first_call_s": t3 - t2, "second_call_s": t4 - t3,
+                          "cache_hits": sum(st.cache_hits.values()),
+                          "cache_misses": sum(st.cache_misses.values()),
+                          "cache_dir": str(CACHE_DIR)}}))
+        """
+    )
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(cache_root))
+    t0 = time.perf_counter()
+    proc = subprocess.run(
+        [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
+    )
+    res = json.loads(proc.stdout.strip().splitlines()[-1])
+    res["process_s"] = time.perf_counter() - t0
+    return res
+
+
+def perturbed(n: int, seed: int = 0) -> np.ndarray:
+    """``n`` closed-loop initial states: ``x1(0)``, ``theta(0)`` within +-10 % of the paper's."""
+    rng = np.random.default_rng(seed)
+    X0s = []
+    for a, b in rng.uniform(0.9, 1.1, size=(n, 2)):
+        X0, _ = setup(x0=(0.1 * a, 0.0, math.pi / 12 * b, 0.0))
+        X0s.append(X0)
+    return np.array(X0s)
+
+
+# --- output -----------------------------------------------------------------------------
+def table(headers: list[str], rows: list[list[Any]]) -> str:
+    """A Markdown pipe table."""
+    cells = [[str(c) for c in r] for r in rows]
+    w = [max(len(h), *(len(r[i]) for r in cells)) for i, h in enumerate(headers)]
+    line = lambda r: "| " + " | ".join(c.ljust(w[i]) for i, c in enumerate(r)) + " |"  # noqa: E731
+    sep = "|" + "|".join("-" * (x + 2) for x in w) + "|"
+    return "\n".join([line(headers), sep, *(line(r) for r in cells)])
+
+
+def fmt_t(s: float | None) -> str:
+    if s is None:
+        return "-"
+    return f"{s * 1e3:.1f} ms" if s < 1 else f"{s:.2f} s"
+
+
+def fmt_e(e: float | None) -> str:
+    return "-" if e is None else f"{e:.1e}"
+
+
+def machine() -> dict[str, Any]:
+    cpu = platform.processor() or ""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    import control
+    import scipy
+
+    return {
+        "cpu": cpu,
+        "cores": os.cpu_count(),
+        "numba_threads": numba.config.NUMBA_NUM_THREADS,
+        "python": platform.python_version(),
+        "platform": platform.platform(),
+        "numpy": np.__version__,
+        "numba": numba.__version__,
+        "scipy": scipy.__version__,
+        "control": control.__version__,
+        "loadavg_start": os.getloadavg(),
+    }
+
+
+def python_control_target(rows: list[dict], phi: float, need: float) -> tuple[bool, str]:
+    """Speed-up over the fastest python-control run of the law ``phi`` reaching ``need``.
+
+    ``need`` is tora's own error against its ``dt / 2`` reference on the same law. If no
+    finished run reaches it, the comparison is with the most accurate finished run; if none
+    finished within its cap, the speed-up is a lower bound from the cap.
+    """
+    mine = [r for r in rows if r["tool"] == "python-control" and r["law_phi"] == phi]
+    finished = [r for r in mine if r["finished"]]
+    reach = [r for r in finished if max(r["err_x1"], r["err_theta"]) <= need]
+    if reach:
+        best = min(reach, key=lambda r: r["time_s"])
+        note = f"the fastest reaching tora's accuracy {need:.1e}"
+    elif finished:
+        best = min(finished, key=lambda r: max(r["err_x1"], r["err_theta"]))
+        note = f"none reaches tora's accuracy {need:.1e}: the most accurate"
+    else:
+        best = min(mine, key=lambda r: r["time_s"])
+        ratio = best["time_s"] / best["tora_same_law_s"]
+        return ratio >= SPEEDUP_TARGET, (
+            f"> {ratio:.0f}x: no python-control run finished within its cap "
+            f"({', '.join(r['method'] for r in mine)}: {fmt_t(best['time_s'])} for "
+            f"t <= {max(r['reached_t'] for r in mine):.3g} s of 20 s)"
+        )
+    ratio = best["time_s"] / best["tora_same_law_s"]
+    return ratio >= SPEEDUP_TARGET, (
+        f"{ratio:.0f}x vs {best['method']} rtol={best['rtol']:g} ({fmt_t(best['time_s'])}, "
+        f"err {max(best['err_x1'], best['err_theta']):.1e}), {note}"
+    )
+
+
+# --- the suite ---------------------------------------------------------------------------
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default=str(ROOT / "reports" / "build" / "bench.json"))
+    ap.add_argument("--cap", type=float, default=CAP, help="cap of each scipy run (s)")
+    ap.add_argument("--quick", action="store_true", help="smoke run: short horizons, small batches")
+    args = ap.parse_args(argv)
+    quick = args.quick
+    cap = 5.0 if quick else args.cap
+    t_suite = time.perf_counter()
+    res: dict[str, Any] = {"machine": machine(), "config": {}}
+    res["config"] = {
+        "scenario": SCENARIO,
+        "t_final": T_FINAL,
+        "dt": DT,
+        "dt_out": DT_OUT,
+        "batch_dt_out": BATCH_DT_OUT,
+        "tolerance": TOL,
+        "boundary_layer": BOUNDARY_LAYER,
+        "cap_s": cap,
+        "quick": quick,
+    }
+    out_md: list[str] = []
+
+    def say(text: str = "") -> None:
+        print(text, flush=True)
+        out_md.append(text)
+
+    m = res["machine"]
+    say(f"# tora benchmark ({'quick smoke run' if quick else 'full'})")
+    say()
+    say(
+        f"Machine: {m['cpu']}, {m['cores']} cores, numba {m['numba']}, "
+        f"Python {m['python']}, numpy {m['numpy']}, "
+        f"scipy {m['scipy']}, python-control {m['control']}; load average at start "
+        f"{m['loadavg_start'][0]:.2f}."
+    )
+    say(
+        f"Closed loop: `{SCENARIO}`, T = {T_FINAL:g} s, dt = {DT:g} s; errors are max |x1| (m), "
+        f"|theta| (rad) differences from tora at dt/2 on the {DT_OUT * 1e3:g} ms grid."
+    )
+    say()
+
+    # -- cold start (fresh processes, before this process compiles anything) ----------
+    with tempfile.TemporaryDirectory(prefix="tora-bench-cache-") as tmp:
+        cold = cold_start(Path(tmp))  # empty cache: compiles and writes the cache
+        warm_cache = cold_start(Path(tmp))  # the cache the previous process left
+    res["cold_start"] = {"no_cache": cold, "warm_cache": warm_cache}
+
+    # -- warm tora, references, accuracy ------------------------------------------------
+    X0, p = setup()
+    X0_bl, p_bl = setup(BOUNDARY_LAYER)
+    run_tora(X0, p, t_final=0.01)  # compile (or load) before timing
+    sim.closed_loop(0.0, X0, p, LAW, np.zeros_like(X0), np.zeros(N_SIGNAL))  # its Python entry
+    reps = 3 if quick else 7
+    warm, warm_med = best_time(lambda: run_tora(X0, p), reps)
+    warm_bl, _ = best_time(lambda: run_tora(X0_bl, p_bl), 3)
+    ref = run_tora(X0, p, dt=DT / 2)
+    ref_bl = run_tora(X0_bl, p_bl, dt=DT / 2)
+    ours = run_tora(X0, p)
+    ours_bl = run_tora(X0_bl, p_bl)
+    e_ours = errors(ours.t, ours.X[0], ref)
+    e_ours_bl = errors(ours_bl.t, ours_bl.X[0], ref_bl)
+    n_steps = round(T_FINAL / DT)
+    res["tora"] = {
+        "warm_s": warm,
+        "warm_median_s": warm_med,
+        "warm_bl_s": warm_bl,
+        "err_x1": e_ours[0],
+        "err_theta": e_ours[1],
+        "err_bl_x1": e_ours_bl[0],
+        "err_bl_theta": e_ours_bl[1],
+        "n_rhs": 4 * n_steps,
+        "ns_per_step": warm / n_steps * 1e9,
+    }
+
+    # -- pure-Python baselines ----------------------------------------------------------
+    t_py = 0.5 if quick else T_FINAL
+    py_rhs = pure_python(sim.closed_loop)
+    t0 = time.perf_counter()
+    tp, Xp = rk4_python(py_rhs, X0, p, LAW, DT, t_py, DT_OUT)
+    pure_s = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    td, Xd = rk4_python(sim.closed_loop, X0, p, LAW, DT, t_py, DT_OUT)
+    disp_s = time.perf_counter() - t0
+    scale = T_FINAL / t_py  # 1 unless --quick (then extrapolated, and labelled so)
+    n_py = round(t_py / DT) * 4
+    res["python"] = {
+        "horizon_s": t_py,
+        "pure_s": pure_s * scale,
+        "pure_err": errors(tp, Xp, ref),
+        "pure_vs_tora_max_abs": float(np.max(np.abs(Xp - ours.X[0, : len(tp)]))),
+        "dispatcher_s": disp_s * scale,
+        "dispatcher_err": errors(td, Xd, ref),
+        "n_rhs": n_py,
+    }
+
+    # -- python-control and solve_ivp ---------------------------------------------------
+    configs = [
+        ("python-control", "RK45", 0.0, 1e-6, 1e-9),
+        ("python-control", "LSODA", 0.0, 1e-6, 1e-9),
+        *(
+            ("python-control", "LSODA", BOUNDARY_LAYER, r, r * 1e-3)
+            for r in (1e-6, 1e-7, 1e-8, 1e-9)
+        ),
+        ("python-control", "RK45", BOUNDARY_LAYER, 1e-8, 1e-11),
+        ("solve_ivp", "RK45", 0.0, 1e-6, 1e-9),
+        ("solve_ivp", "LSODA", BOUNDARY_LAYER, 1e-6, 1e-9),
+        ("solve_ivp", "LSODA", BOUNDARY_LAYER, 1e-9, 1e-12),
+        ("solve_ivp", "RK45", BOUNDARY_LAYER, 1e-8, 1e-11),
+    ]
+    scipy_rows = []
+    for tool, method, phi, rtol, atol in configs:
+        row = run_scipy(tool, method, phi, rtol, atol, ref if phi == 0 else ref_bl, cap)
+        row["tora_same_law_s"] = warm if phi == 0 else warm_bl
+        scipy_rows.append(row)
+        print(f"  ({tool} {method} {row['law']} rtol={rtol:g}: {row['time_s']:.1f} s)", flush=True)
+    res["scipy"] = scipy_rows
+
+    # -- batches --------------------------------------------------------------------------
+    Ns = [1, 10, 100] if quick else [1, 10, 100, 1000]
+    t_batch = 1.0 if quick else T_FINAL
+    X0s_all = perturbed(max(Ns))
+    batch_rows = []
+    for n in Ns:
+        for threads in (1, 2):
+            t0, c0 = time.perf_counter(), time.process_time()
+            out = sim.simulate_batch(
+                X0s_all[:n], p, LAW, DT, t_batch, BATCH_DT_OUT, threads=threads
+            )
+            wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+            batch_rows.append(
+                {
+                    "N": n,
+                    "threads": threads,
+                    "horizon_s": t_batch,
+                    "wall_s": wall,
+                    "per_traj_s": wall / n,
+                    "cpu_per_traj_s": cpu / n,
+                    "stopped": int(np.sum(out.status != 0)),
+                }
+            )
+            del out
+    res["batches"] = batch_rows
+
+    # -- cost growth ----------------------------------------------------------------------
+    Ts = [2.5, 5.0, 10.0, 20.0] + ([] if quick else [40.0])
+    grow_T = [(T, best_time(lambda T=T: run_tora(X0, p, t_final=T), 3)[0]) for T in Ts]
+    dts = [2e-4, 1e-4, 5e-5] + ([] if quick else [2.5e-5])
+    t_dt = 2.0 if quick else T_FINAL
+    grow_dt = []
+    for dt in dts:
+        X0d, pd = setup(dt=dt)
+        grow_dt.append((dt, best_time(lambda X0d=X0d, pd=pd, dt=dt: run_tora(X0d, pd, dt=dt, t_final=t_dt), 3)[0]))  # fmt: skip
+    slope = lambda xs, ys: float(np.polyfit(np.log(xs), np.log(ys), 1)[0])  # noqa: E731
+    b2 = [r for r in batch_rows if r["threads"] == 2]
+    res["growth"] = {
+        "vs_T": grow_T,
+        "vs_T_loglog_slope": slope([g[0] for g in grow_T], [g[1] for g in grow_T]),
+        "vs_inv_dt_horizon_s": t_dt,
+        "vs_dt": grow_dt,
+        "vs_inv_dt_loglog_slope": slope([1 / g[0] for g in grow_dt], [g[1] for g in grow_dt]),
+        "vs_N_threads2_loglog_slope": slope([r["N"] for r in b2], [r["wall_s"] for r in b2]),
+    }
+
+    res["machine"]["threading_layer"] = numba.threading_layer()
+    # ===================================================================================
+    # tables
+    say("## One run (20 s, dt = 1e-4 s)")
+    say()
+    rows = [
+        [
+            f"tora, warm (best of {reps}, 1 thread)",
+            fmt_t(warm),
+            "1",
+            fmt_e(e_ours[0]),
+            fmt_e(e_ours[1]),
+            f"{4 * n_steps}",
+        ],
+        [
+            "tora, warm, boundary-layer law",
+            fmt_t(warm_bl),
+            f"{warm / warm_bl:.2f}",
+            fmt_e(e_ours_bl[0]),
+            fmt_e(e_ours_bl[1]),
+            f"{4 * n_steps}",
+        ],
+        [
+            f"tora, cold, empty cache (import {fmt_t(cold['import_s'])} + first call)",
+            fmt_t(cold["first_call_s"]),
+            f"{warm / cold['first_call_s']:.3f}",
+            "",
+            "",
+            "",
+        ],
+        [
+            f"tora, cold, warm cache (import {fmt_t(warm_cache['import_s'])} + first call)",
+            fmt_t(warm_cache["first_call_s"]),
+            f"{warm / warm_cache['first_call_s']:.2f}",
+            "",
+            "",
+            "",
+        ],
+    ]
+    lab = "" if t_py == T_FINAL else f" (extrapolated from {t_py:g} s)"
+    py = res["python"]
+    rows.append([f"pure-Python RK4 loop{lab}", fmt_t(py["pure_s"]), f"{warm / py['pure_s']:.4f}", fmt_e(py["pure_err"][0]), fmt_e(py["pure_err"][1]), f"{n_py}"])  # fmt: skip
+    rows.append([f"Python RK4 loop, compiled RHS{lab}", fmt_t(py["dispatcher_s"]), f"{warm / py['dispatcher_s']:.4f}", fmt_e(py["dispatcher_err"][0]), fmt_e(py["dispatcher_err"][1]), f"{n_py}"])  # fmt: skip
+    for r in scipy_rows:
+        name = f"{r['tool']} {r['method']}, {r['law']}, rtol={r['rtol']:g} atol={r['atol']:g}"
+        if r["finished"]:
+            tt = fmt_t(r["time_s"])
+            rel = f"{r['tora_same_law_s'] / r['time_s']:.4f}"
+        else:
+            tt = f"did not finish in {r['cap_s']:g} s (t = {r['reached_t']:.3g} s)"
+            rel = f"< {r['tora_same_law_s'] / r['time_s']:.4f}"
+        rows.append([name, tt, rel, fmt_e(r["err_x1"]), fmt_e(r["err_theta"]), f"{r['n_rhs']}"])
+    say(
+        table(
+            [
+                "run",
+                "time",
+                "speed rel. to tora warm (same law)",
+                "err x1 (m)",
+                "err theta (rad)",
+                "RHS evals",
+            ],
+            rows,
+        )
+    )
+    say()
+    say(
+        f"Pure-Python loop against the compiled simulator: max |X difference| = "
+        f"{py['pure_vs_tora_max_abs']:.1e} (same arithmetic, same order)."
+    )
+    say()
+    say(
+        f"Cold start: empty cache: import {fmt_t(cold['import_s'])}, first call "
+        f"{fmt_t(cold['first_call_s'])} (compile + run; {cold['cache_misses']} cache misses), "
+        f"second call {fmt_t(cold['second_call_s'])}. Warm cache (new process): import "
+        f"{fmt_t(warm_cache['import_s'])}, first call {fmt_t(warm_cache['first_call_s'])} "
+        f"({warm_cache['cache_hits']} cache hits, {warm_cache['cache_misses']} misses), second "
+        f"call {fmt_t(warm_cache['second_call_s'])}."
+    )
+    say()
+    say(f"## Batches (perturbed x1(0), theta(0) within +-10 %; dt_out = {BATCH_DT_OUT:g} s)")
+    say()
+    say(
+        table(
+            [
+                "N",
+                "threads",
+                "wall",
+                "wall per trajectory",
+                "CPU per trajectory",
+                "cores used",
+                "stopped early",
+            ],
+            [
+                [
+                    r["N"],
+                    r["threads"],
+                    fmt_t(r["wall_s"]),
+                    fmt_t(r["per_traj_s"]),
+                    fmt_t(r["cpu_per_traj_s"]),
+                    f"{r['cpu_per_traj_s'] / r['per_traj_s']:.2f}",
+                    r["stopped"],
+                ]
+                for r in batch_rows
+            ],
+        )
+    )
+    say()
+    g = res["growth"]
+    say("## Cost growth (best of 3)")
+    say()
+    say(
+        table(
+            ["T (s)", "time", "ns per step"],
+            [[f"{T:g}", fmt_t(s), f"{s / round(T / DT) * 1e9:.0f}"] for T, s in grow_T],
+        )
+    )
+    say()
+    say(
+        table(
+            ["dt (s)", f"time (T = {t_dt:g} s)", "ns per step"],
+            [[f"{dt:g}", fmt_t(s), f"{s / round(t_dt / dt) * 1e9:.0f}"] for dt, s in grow_dt],
+        )
+    )
+    say()
+    say(
+        f"Log-log slopes: time vs T {g['vs_T_loglog_slope']:.2f}, vs 1/dt "
+        f"{g['vs_inv_dt_loglog_slope']:.2f}, batch wall time vs N (2 threads) "
+        f"{g['vs_N_threads2_loglog_slope']:.2f} (1 = linear)."
+    )
+    say()
+
+    # -- targets --------------------------------------------------------------------------
+    targets = []
+    sp_py = py["pure_s"] / warm
+    targets.append(("one run >= 100x faster than the pure-Python RK4 loop", sp_py >= SPEEDUP_TARGET, f"{sp_py:.0f}x"))  # fmt: skip
+    for phi, e_law, label in ((0.0, e_ours, "exact sign (the benchmark loop)"), (BOUNDARY_LAYER, e_ours_bl, f"boundary-layer variant phi={BOUNDARY_LAYER:g}")):  # fmt: skip
+        ok, detail = python_control_target(scipy_rows, phi, max(e_law))
+        targets.append((f"one run >= 100x faster than python-control at the same accuracy, {label}", ok, detail))  # fmt: skip
+    big = next(r for r in batch_rows if r["N"] == max(Ns) and r["threads"] == 2)
+    est = big["wall_s"] * (1000 / big["N"]) * (T_FINAL / t_batch)
+    lab = "" if not quick else " (extrapolated)"
+    targets.append((f"1000 runs in <= {BATCH_TARGET:g} s on 2 cores", est <= BATCH_TARGET, f"{est:.1f} s{lab}"))  # fmt: skip
+    no_compile = warm_cache["cache_misses"] == 0 and warm_cache["cache_hits"] > 0
+    targets.append(
+        (
+            "new process with a warm cache pays no compile time",
+            no_compile,
+            f"first call {fmt_t(warm_cache['first_call_s'])} (warm run {fmt_t(warm)}; "
+            f"{warm_cache['cache_misses']} compilations); import {fmt_t(warm_cache['import_s'])}",
+        )
+    )
+    acc_ok = max(e_ours) <= TOL and max(e_ours_bl) <= TOL
+    targets.append((f"accuracy: tora at dt vs dt/2 within {TOL:g} m / rad", acc_ok, f"x1 {e_ours[0]:.1e} m, theta {e_ours[1]:.1e} rad (boundary layer: {e_ours_bl[0]:.1e}, {e_ours_bl[1]:.1e})"))  # fmt: skip
+    say("## Targets")
+    say()
+    say(table(["target", "result", "measured"], [[n, "PASS" if ok else "FAIL", d] for n, ok, d in targets]))  # fmt: skip
+    say()
+    res["targets"] = [{"target": n, "pass": bool(ok), "measured": d} for n, ok, d in targets]
+    res["machine"]["loadavg_end"] = os.getloadavg()
+    res["suite_s"] = time.perf_counter() - t_suite
+    # the end value includes this suite's own threads; the start value is the others'
+    busy = m["loadavg_start"][0] > 0.5
+    say(
+        f"Suite time {res['suite_s']:.0f} s; numba threading layer "
+        f"{res['machine']['threading_layer']}; 1-min load average {m['loadavg_start'][0]:.2f} at "
+        f"start, {res['machine']['loadavg_end'][0]:.2f} at end (including this suite's threads)"
+        + (
+            "; other processes were using the cores: wall-clock rows may be pessimistic."
+            if busy
+            else "."
+        )
+    )
+    res["markdown"] = "\n".join(out_md)
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(res, indent=2, default=float) + "\n")
+    print(f"wrote {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
