@@ -89,8 +89,12 @@ def switch(sigma, phi):
 
 @njit
 def pow_odd(v, s, t):
-    """``v^(s/t)`` for odd ``s, t``: the real odd root, ``sign(v) |v|^(s/t)`` (NOTES.md item 3)."""
-    return math.copysign(abs(v) ** (s / t), v) if v != 0.0 else 0.0
+    """``v^(s/t)`` for odd ``s, t``: the real odd root, ``sign(v) |v|^(s/t)`` (NOTES.md item 3).
+
+    Written as ``v |v|^((s - t)/t)`` (the same number) so that, inlined next to
+    :func:`pow_even` of the same ``v``, the compiler evaluates one ``pow`` for both.
+    """
+    return v * pow_even(v, s, t)
 
 
 @njit
