@@ -155,8 +155,8 @@ def small_residual(claim: dict, runs: Runs):
             measured,
             PARTLY,
             (
-                f"stable and bounded, but {text}: a steady oscillation at the disturbance frequency "
-                f"larger than the {100 * claim['band']:.0f} % band"
+                f"stable and bounded, but {text}: a residual oscillation larger than the "
+                f"{100 * claim['band']:.0f} % band at the end of the horizon"
             ),
         )
     return measured, NOT, text
