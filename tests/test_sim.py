@@ -72,3 +72,24 @@ def test_compiled_cache_is_on_disk():
     from tora.jit import CACHE_DIR
 
     assert any(CACHE_DIR.rglob("*.nbi")), f"no numba cache index under {CACHE_DIR}"
+
+
+def test_cache_key_covers_every_module_with_compiled_code():
+    """A compiled function in a module outside the cache key would go stale on edit."""
+    import importlib
+    import pkgutil
+
+    import numba
+
+    import tora
+    from tora.jit import COMPILED_MODULES
+
+    for info in pkgutil.iter_modules(tora.__path__):
+        mod = importlib.import_module(f"tora.{info.name}")
+        compiled = [
+            name
+            for name, obj in vars(mod).items()
+            if isinstance(obj, numba.core.registry.CPUDispatcher) and obj.__module__ == mod.__name__
+        ]
+        if compiled:
+            assert info.name in COMPILED_MODULES, (info.name, compiled)

@@ -2,9 +2,9 @@
 
 numba's on-disk cache is keyed by the file of the *entry* function only, so an edit to
 a helper it inlines (a control law, the plant) would leave a stale binary in the cache.
-We therefore point numba at a cache folder named after a hash of all of ``tora``'s
-sources: any edit gives a fresh folder, and an unchanged install reuses its binaries
-across processes.
+We therefore point numba at a cache folder named after a hash of the sources the
+compiled code is made of (:data:`COMPILED_MODULES`): any edit to them gives a fresh
+folder, and an unchanged install reuses its binaries across processes.
 """
 
 from __future__ import annotations
@@ -18,9 +18,16 @@ import numba
 _SRC = Path(__file__).resolve().parent
 
 
+# Modules whose code is compiled into the simulator, or fixes its index layout (params:
+# the order of its fields is the parameter vector's). Add a module here when it gains
+# compiled code.
+COMPILED_MODULES = ("jit", "layout", "params", "plant", "observer", "laws", "sim")
+
+
 def _source_hash() -> str:
     h = hashlib.sha256(numba.__version__.encode())
-    for path in sorted(_SRC.glob("*.py")):
+    for name in COMPILED_MODULES:
+        path = _SRC / f"{name}.py"
         h.update(path.name.encode())
         h.update(path.read_bytes())
     return h.hexdigest()[:16]
