@@ -85,6 +85,8 @@ def test_cache_key_covers_every_module_with_compiled_code():
     from tora.jit import COMPILED_MODULES
 
     for info in pkgutil.iter_modules(tora.__path__):
+        if info.name == "__main__":  # runs the CLI on import
+            continue
         mod = importlib.import_module(f"tora.{info.name}")
         compiled = [
             name
