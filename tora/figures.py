@@ -380,24 +380,11 @@ def fig3(separate: Result, single: Result) -> Figure:
     )
     styles = (("separate", separate, "-"), ("single", single, "--"))
     for name, res, ls in styles:
-        e.plot(res.t, res.w_hat_x, ls=ls, color=CART, lw=1, label=rf"$\hat w_x$, {name}")
-        e.plot(res.t, res.w_hat_theta, ls=ls, color=ROTOR, lw=1, label=rf"$\hat w_\theta$, {name}")
-        f.plot(
-            res.t,
-            res.w_x - res.w_hat_x,
-            ls=ls,
-            color=CART,
-            lw=1,
-            label=rf"$w_x - \hat w_x$, {name}",
-        )
-        f.plot(
-            res.t,
-            res.w_theta - res.w_hat_theta,
-            ls=ls,
-            color=ROTOR,
-            lw=1,
-            label=rf"$w_\theta - \hat w_\theta$, {name}",
-        )
+        for axis, tex, color in (("x", "x", CART), ("theta", r"\theta", ROTOR)):
+            w, w_hat = res[f"w_{axis}"], res[f"w_hat_{axis}"]
+            e.plot(res.t, w_hat, ls=ls, color=color, lw=1, label=rf"$\hat w_{tex}$, {name}")
+            f.plot(res.t, w - w_hat, ls=ls, color=color, lw=1,
+                   label=rf"$w_{tex} - \hat w_{tex}$, {name}")  # fmt: skip
     e.set_title(f"(e) {p['e']}", fontsize=9)
     f.set_title(f"(f) {p['f']}", fontsize=9)
     e.legend(fontsize=7, ncol=2)
