@@ -28,6 +28,7 @@ import tora
 from tora import figures
 from tora.laws import pow_even, pow_odd
 from tora.metrics import metrics
+from tora.scenarios import LEVANT_GAINS
 
 cfg = tora.Config()
 plant = cfg.plant
@@ -184,12 +185,12 @@ plt.show()
 # With the paper's gains $g = 0.001$ the condition of Levant's differentiator (the sign gain
 # must exceed a bound $L$ on $|\ddot{\hat w}|$, about $0.5 \cdot 2^2 = 2$ here) is not met, so
 # $\xi$ stays near zero and the switching gain does the work. The variant uses Levant's
-# recommended gains $g_1 = 1.1 L$, $g_0 = 1.5\sqrt{L}$ with $L = 3$.
+# recommended gains $g_1 = 1.1 L$, $g_0 = 1.5\sqrt{L}$ with $L = 2$: the registered scenario
+# `dosmc-single-levant`.
 
 # %%
-L = 3.0
-levant = {"g0": 1.5 * math.sqrt(L), "g1": 1.1 * L, "g2": 1.5 * math.sqrt(L), "g3": 1.1 * L}
-variant = tora.run_scenario("dosmc-single", cfg.replace(differentiator=levant))
+levant = LEVANT_GAINS
+variant = tora.run_scenario("dosmc-single-levant", cfg)
 fig, axes = plt.subplots(1, 2, figsize=(11, 3.6), sharey=True)
 for ax, res, label in (
     (axes[0], single, "paper's gains 0.001"),
@@ -287,25 +288,9 @@ plt.show()
 # `tora/claims.toml` (`[tolerances]`, fixed before measuring).
 
 # %%
-from tora.claims import load_claims, within
+from tora.claims import load_claims, tolerance_class, within
 
 _, tolerances = load_claims()
-
-
-def tolerance_class(key):
-    """Tolerance entry of claims.toml that applies to a metric key."""
-    if key.startswith("settling_time"):
-        return "settling_time"
-    if key.startswith("residual_ew"):
-        return "residual_ew"
-    if key.startswith("residual_sigma"):
-        return "residual_sigma"
-    if key.startswith("residual"):
-        return "residual_state"
-    for prefix in ("peak", "rms", "chattering"):
-        if key.startswith(prefix):
-            return prefix
-    return None
 
 
 lines = []

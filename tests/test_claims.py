@@ -3,7 +3,7 @@
 import pytest
 
 import tora
-from tora.claims import VERDICTS, Runs, evaluate_claims, load_claims, within
+from tora.claims import VERDICTS, Runs, evaluate_claims, load_claims, tolerance_class, within
 from tora.metrics import metrics
 
 
@@ -47,25 +47,6 @@ def test_p1_to_p6_are_measured(verdicts):
         assert verdicts[cid]["measured"] is not None
 
 
-_TOLERANCE_OF = {
-    "settling_time": "settling_time",
-    "residual_x1": "residual_state",
-    "residual_theta": "residual_state",
-    "residual_ew": "residual_ew",
-    "residual_sigma": "residual_sigma",
-    "peak": "peak",
-    "rms": "rms",
-    "chattering": "chattering",
-}
-
-
-def _tolerance(key, tolerances):
-    for prefix, name in _TOLERANCE_OF.items():
-        if key.startswith(prefix):
-            return tolerances[name]
-    return None
-
-
 @pytest.mark.parametrize("name", ["dosmc-single", "dosmc-separate"])
 def test_halving_the_step_changes_no_reported_metric(name):
     _, tolerances = load_claims()
@@ -73,9 +54,10 @@ def test_halving_the_step_changes_no_reported_metric(name):
     fine = metrics(tora.run_scenario(name, dt=coarse_dt_half()))
     checked = 0
     for key, value in coarse.items():
-        tol = _tolerance(key, tolerances)
-        if tol is None or not (value is None or isinstance(value, float)):
+        cls = tolerance_class(key)
+        if cls is None or not (value is None or isinstance(value, float)):
             continue
+        tol = tolerances[cls]
         assert within(value, fine[key], tol), (key, value, fine[key], tol)
         checked += 1
     assert checked >= 10

@@ -28,6 +28,7 @@ __all__ = [
     "evaluate_claims",
     "format_value",
     "load_claims",
+    "tolerance_class",
     "within",
 ]
 
@@ -47,6 +48,24 @@ def load_claims(path: Path = CLAIMS_FILE) -> tuple[list[dict[str, Any]], dict[st
         if c["expected"] not in VERDICTS:
             raise ValueError(f"claims.toml {c['id']}: expected {c['expected']!r} not in {VERDICTS}")
     return claims, data["tolerances"]
+
+
+# Metric key prefix -> entry of [tolerances]; the first matching prefix wins.
+_TOLERANCE_OF = (
+    ("settling_time", "settling_time"),
+    ("residual_ew", "residual_ew"),
+    ("residual_sigma", "residual_sigma"),
+    ("residual_x1", "residual_state"),
+    ("residual_theta", "residual_state"),
+    ("peak", "peak"),
+    ("rms", "rms"),
+    ("chattering", "chattering"),
+)
+
+
+def tolerance_class(key: str) -> str | None:
+    """The ``[tolerances]`` entry of ``claims.toml`` that applies to a metric key, if any."""
+    return next((name for prefix, name in _TOLERANCE_OF if key.startswith(prefix)), None)
 
 
 def within(a: float | None, b: float | None, tol: dict[str, float]) -> bool:
