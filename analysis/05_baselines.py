@@ -48,9 +48,11 @@ from IPython.display import Markdown, display
 
 import tora
 from tora import linear
+from tora.claims import Runs
 from tora.compare import COLUMNS, DEFAULT_NAMES, comparison_table, p9_verdicts
 
 cfg = tora.Config()
+shared = Runs(cfg)  # every scenario runs once for the table, the plots and P9
 plt.rcParams["figure.dpi"] = 80
 lqr = linear.lqr_design(cfg)
 smc = linear.smc_closed_loop(cfg)
@@ -79,7 +81,7 @@ print("design rule:", json.dumps(linear.smc_surface_design(cfg)))
 # One function (`tora.compare.comparison_table`, also `tora compare`) builds it.
 
 # %%
-rows = comparison_table(DEFAULT_NAMES, cfg)
+rows = comparison_table(DEFAULT_NAMES, runs=shared)
 
 
 def cell(v, spec):
@@ -107,7 +109,7 @@ display(Markdown(
 
 # %%
 names = ("dosmc-single", "lqr", "smc", "ismc")
-runs = {n: tora.run_scenario(n, cfg) for n in names}
+runs = {n: shared.result(n) for n in names}
 fig, ax = plt.subplots(4, len(names), figsize=(15, 9), sharex="row", sharey="row")
 for j, n in enumerate(names):
     r = runs[n]
@@ -132,7 +134,7 @@ plt.show()
 # measuring).
 
 # %%
-verdicts = p9_verdicts(cfg)
+verdicts = p9_verdicts(runs=shared)
 display(Markdown(
     "| claim | paper | measurable form | verdict | reason |\n| --- | --- | --- | --- | --- |\n"
     + "\n".join(

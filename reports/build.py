@@ -379,8 +379,9 @@ def build(out: Path, kernel: str = KERNEL) -> Path:
 
         print("report: claims and metrics", flush=True)
         prov = provenance(config)
-        all_metrics = claims_mod.all_metrics(config)
-        claims = claims_mod.evaluate_claims(config)
+        runs = claims_mod.Runs(config)  # each scenario runs once for both
+        all_metrics = claims_mod.all_metrics(runs=runs)
+        claims = claims_mod.evaluate_claims(runs=runs)
 
         toc, cells = [], []
         for path, nb in executed:

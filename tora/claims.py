@@ -81,6 +81,7 @@ class Runs:
     def __init__(self, config: Config | None = None):
         self.config = config
         self._cache: dict[str, Result | SimulationError] = {}
+        self._metrics: dict[str, dict[str, Any]] = {}
 
     def get(self, name: str) -> Result | SimulationError:
         if name not in self._cache:
@@ -97,8 +98,13 @@ class Runs:
         return res
 
     def metrics(self, name: str) -> dict[str, Any]:
-        res = self.get(name)
-        return diverged_metrics(res) if isinstance(res, SimulationError) else scenario_metrics(res)
+        """The run's metrics (computed once; do not modify the dict)."""
+        if name not in self._metrics:
+            res = self.get(name)
+            self._metrics[name] = (
+                diverged_metrics(res) if isinstance(res, SimulationError) else scenario_metrics(res)
+            )
+        return self._metrics[name]
 
 
 def signal(res: Result, name: str) -> np.ndarray:
@@ -284,7 +290,7 @@ def baselines(claim: dict, runs: Runs):
         from .compare import p9_verdicts
     except ImportError:
         return None, NOT_YET, "the baselines are measured by tora.compare (issue 4)"
-    parts = p9_verdicts(runs.config)
+    parts = p9_verdicts(runs=runs)
     verdicts = [p["verdict"] for p in parts]
     if all(v == REPRODUCED for v in verdicts):
         verdict = REPRODUCED

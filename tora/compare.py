@@ -10,9 +10,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-from .metrics import metrics
+from .claims import NOT, PARTLY, REPRODUCED, Runs, load_claims
 from .params import Config
-from .scenarios import run_scenario, scenario
+from .scenarios import scenario
 from .sim import SimulationError
 
 __all__ = [
@@ -43,7 +43,8 @@ COLUMNS = {
     "chattering_u": ("chatter u", "N m/s", ".2f"),
 }
 
-P9_SETTLE_BY = 9.0  # s: the paper's own settling claim (P1), the yardstick of "slowly"
+# s: the paper's own settling claim (P1, claims.toml), the yardstick of "slowly"
+P9_SETTLE_BY = next(c["paper_value"] for c in load_claims()[0] if c["id"] == "P1")
 P9_OVERSHOOT = 0.05  # excursion beyond the initial offset that counts as overshoot (5 %)
 P9_MATERIAL = 2.0  # a residual ratio that counts as a material difference (a factor 2)
 
@@ -59,7 +60,7 @@ def excursion(peak: float | None, initial: float) -> float | None:
 
 
 def comparison_table(
-    names: Sequence[str] = DEFAULT_NAMES, config: Config | None = None
+    names: Sequence[str] = DEFAULT_NAMES, config: Config | None = None, runs: Runs | None = None
 ) -> list[dict[str, Any]]:
     """Run the scenarios ``names`` and return one row per scenario (the :data:`COLUMNS`).
 
@@ -67,20 +68,21 @@ def comparison_table(
     values of :data:`COLUMNS` (settling times ``None``: not within the 2 % band at the end
     of the horizon). ``excursion_*`` is :func:`excursion` of the peak. A run that stops
     early is a row with ``diverged = True``, ``diverged_at`` (s) and ``reason``, the
-    metric columns ``None``.
+    metric columns ``None``. ``runs`` (a :class:`tora.claims.Runs` on ``config``) shares
+    scenario results with other tables of the same evaluation.
     """
+    runs = runs or Runs(config)
     rows = []
     for name in names:
         sc = scenario(name)
         row: dict[str, Any] = {"scenario": name, "title": sc.title}
-        try:
-            res = run_scenario(name, config)
-        except SimulationError as exc:
+        res = runs.get(name)
+        if isinstance(res, SimulationError):
             row.update({k: None for k in COLUMNS})
-            row.update({"diverged": True, "diverged_at": exc.t, "reason": exc.reason})
+            row.update({"diverged": True, "diverged_at": res.t, "reason": res.reason})
             rows.append(row)
             continue
-        m = metrics(res)
+        m = dict(runs.metrics(name))  # a copy: the excursions are added below
         x0 = res.meta["x0"]
         m["excursion_x1"] = excursion(m["peak_x1"], x0[0])
         m["excursion_theta"] = excursion(m["peak_theta"], x0[2])
@@ -132,10 +134,10 @@ def _late(ts: float | None, by: float) -> bool:
 
 
 def _verdict(n_ok: int, n: int) -> str:
-    return "reproduced" if n_ok == n else ("partly" if n_ok > 0 else "not reproduced")
+    return REPRODUCED if n_ok == n else (PARTLY if n_ok > 0 else NOT)
 
 
-def p9_verdicts(config: Config | None = None) -> list[dict[str, Any]]:
+def p9_verdicts(config: Config | None = None, runs: Runs | None = None) -> list[dict[str, Any]]:
     """Measured verdicts of the three sub-claims of P9 (Sec. VI), on ``config``.
 
     Measurable forms (2 % band = 2 % of the initial offset, residual = max ``|.|`` over the
@@ -166,15 +168,16 @@ def p9_verdicts(config: Config | None = None) -> list[dict[str, Any]]:
         ``claim``, ``text``, ``metric`` (the measurable form), ``measured`` (values),
         ``verdict`` and ``reason``, one per sub-claim.
     """
-    cfg = config or Config()
+    runs = runs or Runs(config)
+    cfg = runs.config or Config()
     rows = {
         r["scenario"]: r
-        for r in comparison_table(("dosmc-single", "smc", "smc-nodist", "ismc"), cfg)
+        for r in comparison_table(("dosmc-single", "smc", "smc-nodist", "ismc"), runs=runs)
     }
     for r in rows.values():
         if r["diverged"]:  # a diverged run is reported, not judged
             return [
-                {"claim": f"P9.{i}", "verdict": "not reproduced", "measured": rows,
+                {"claim": f"P9.{i}", "verdict": NOT, "measured": rows,
                  "reason": f"{r['scenario']} diverged at t = {r['diverged_at']:.3f} s: "
                  f"{r['reason']}", "metric": "", "text": ""}
                 for i in (1, 2, 3)
@@ -245,7 +248,7 @@ def p9_verdicts(config: Config | None = None) -> list[dict[str, Any]]:
     }
     better = [s for s in states if gain[s] >= P9_MATERIAL]
     n_ok = int(inside) + int(fixes_ismc)
-    verdict = _verdict(n_ok, 2) if n_ok or not better else "partly"
+    verdict = _verdict(n_ok, 2) if n_ok or not better else PARTLY
     out.append(
         {
             "claim": "P9.3",
