@@ -363,23 +363,17 @@ for _dist, _suffix, _words in ((True, "", "with w"), (False, "-nodist", "without
             source="issue 4, claim P9",
         )
     )
-    register(
-        Scenario(
-            f"smc{_suffix}",
-            f"Baseline: conventional SMC, linear surface on the LQR poles, no observer, {_words}",
-            "smc",
-            disturbed=_dist,
-            signals=("u", *DOSMC_SIGNALS),
-            source="issue 4, claim P9",
+    for _law, _what in (
+        ("smc", "conventional SMC, linear surface on the LQR poles"),
+        ("ismc", "integral SMC (same surface)"),
+    ):
+        register(
+            Scenario(
+                f"{_law}{_suffix}",
+                f"Baseline: {_what}, no observer, {_words}",
+                _law,
+                disturbed=_dist,
+                signals=("u", *DOSMC_SIGNALS),
+                source="issue 4, claim P9",
+            )
         )
-    )
-    register(
-        Scenario(
-            f"ismc{_suffix}",
-            f"Baseline: integral SMC (same surface), no observer, {_words}",
-            "ismc",
-            disturbed=_dist,
-            signals=("u", *DOSMC_SIGNALS),
-            source="issue 4, claim P9",
-        )
-    )
