@@ -34,24 +34,16 @@ def test_energy_changes_under_a_torque(paper):
     assert np.max(np.abs(H - H[0])) / H[0] > 1e-3  # the disturbance is not a no-op
 
 
-def _analytic_jacobian(pl):
-    j = pl.m_e * pl.l**2 + pl.I
-    A = np.zeros((4, 4))
-    A[0, 1] = A[2, 3] = 1.0
-    A[1, 0] = -j * pl.k_x / pl.D0
-    A[3, 0] = pl.m_e * pl.l * pl.k_x / pl.D0
-    B = np.zeros((4, 3))
-    B[1, 0] = -pl.m_e * pl.l / pl.D0
-    B[3, 0] = (pl.M_x + pl.m_e) / pl.D0
-    B[0, 1] = B[2, 2] = 1.0
-    return A, B
-
-
 def test_linearize_matches_analytic_jacobian(paper):
     import control as ct
 
+    from tora.linear import jacobian_eq2
+
     lin = ct.linearize(nlsys(paper), np.zeros(4), np.zeros(3))
-    A, B = _analytic_jacobian(paper.plant)
+    A, B_u = jacobian_eq2(paper)
+    B = np.zeros((4, 3))
+    B[:, :1] = B_u
+    B[0, 1] = B[2, 2] = 1.0  # w_x enters x1', w_theta enters x3' (eqs. 3, 4)
     np.testing.assert_allclose(lin.A, A, rtol=1e-6, atol=1e-6)
     np.testing.assert_allclose(lin.B, B, rtol=1e-6, atol=1e-6)
 

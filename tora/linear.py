@@ -112,10 +112,15 @@ def jacobian_eq2(config: Config | None = None, theta: float = 0.0) -> tuple[np.n
     return A, B
 
 
+def _rank(sv: np.ndarray, rtol: float) -> int:
+    """Numerical rank from singular values: those below ``rtol x`` the largest count as zero."""
+    return int(np.sum(sv > rtol * sv[0]))
+
+
 def controllability(A: np.ndarray, B: np.ndarray, rtol: float = RANK_RTOL) -> dict[str, Any]:
-    """Rank of ``ct.ctrb(A, B)``: singular values below ``rtol x`` the largest count as zero."""
+    """Rank of ``ct.ctrb(A, B)`` (:func:`_rank`) and its singular values."""
     sv = np.linalg.svd(ct.ctrb(A, B), compute_uv=False)
-    return {"rank": int(np.sum(sv > rtol * sv[0])), "singular_values": sv.tolist()}
+    return {"rank": _rank(sv, rtol), "singular_values": sv.tolist()}
 
 
 # Output choices examined for observability (rows of C).
@@ -126,8 +131,7 @@ def observability(A: np.ndarray, rtol: float = RANK_RTOL) -> dict[str, int]:
     """Rank of ``ct.obsv(A, C)`` for each measured-output choice of :data:`OUTPUTS`."""
     out = {}
     for name, rows in OUTPUTS.items():
-        sv = np.linalg.svd(ct.obsv(A, np.eye(4)[rows]), compute_uv=False)
-        out[name] = int(np.sum(sv > rtol * sv[0]))
+        out[name] = _rank(np.linalg.svd(ct.obsv(A, np.eye(4)[rows]), compute_uv=False), rtol)
     return out
 
 
