@@ -15,7 +15,7 @@
 #
 # Fig. 1 and Fig. 2 are drawn by code from the plant parameters; Fig. 3 (a)-(f) is simulated
 # by `tora` with the paper's parameters (Sec. V). The readings of the paper that the figures
-# rely on (NOTES.md, "Errata and open points") are stated next to the figures they affect.
+# rely on (`docs/readings.md`, section "Readings") are stated next to the figures they affect.
 
 # %%
 import math
@@ -69,22 +69,22 @@ display(
 # %% [markdown]
 # ## Readings behind Fig. 3
 #
-# These decisions of NOTES.md define what Fig. 3 shows; each is checked further down.
+# These readings of `docs/readings.md` define what Fig. 3 shows; each is checked further down.
 #
-# * **Separate laws (item 4).** The TORA has one input, the torque. Fig. 3 (a), (b) are read
+# * **Separate laws (reading 4).** The TORA has one input, the torque. Fig. 3 (a), (b) are read
 #   as the decomposition (3), (4) with each subsystem driven by its own law: $u_x$ (11) in the
 #   cart equation and $u_\theta$ (22) in the rotor equation, **an idealised, fully actuated
 #   plant that does not exist**. What the real one-input plant does under $u_x$ alone and
 #   under $u_\theta$ alone is shown below.
-# * **Differentiator (item 1).** Levant's differentiator (10), (23) is applied to the observer
+# * **Differentiator (reading 1).** Levant's differentiator (10), (23) is applied to the observer
 #   output $\hat w$ (the paper's sign argument uses the unknown true $w$); its second state
 #   $z_1$ is the derivative estimate $\xi_{\hat w}$ used in (11), (22), (27). The paper's gains
 #   $g_0..g_3 = 0.001$ are reproduced as given; their outputs are shown below, with a variant
 #   whose gains meet Levant's condition.
-# * **Powers (item 3).** With odd $s = 111$, $t = 109$: $v^{s/t} = \mathrm{sign}(v)|v|^{s/t}$
+# * **Powers (reading 3).** With odd $s = 111$, $t = 109$: $v^{s/t} = \mathrm{sign}(v)|v|^{s/t}$
 #   and $v^{s/t-1} = |v|^{(s-t)/t} \ge 0$.
-# * **Disturbance (item 5).** $w_x = w_\theta = 0.5\sin(2t + 1)$, in the position equations.
-# * **Step and horizon (items 7, 8).** Fixed-step RK4, exact $\mathrm{sign}$, 20 s horizon;
+# * **Disturbance (reading 5).** $w_x = w_\theta = 0.5\sin(2t + 1)$, in the position equations.
+# * **Step and horizon (readings 7, 8).** Fixed-step RK4, exact $\mathrm{sign}$, 20 s horizon;
 #   the step is checked by halving it (below).
 
 # %%
@@ -101,7 +101,7 @@ display(
 # %% [markdown]
 # ## Fig. 3
 #
-# (a), (b): scenario `dosmc-separate` (the idealised two-input plant, item 4); (c), (d):
+# (a), (b): scenario `dosmc-separate` (the idealised two-input plant, reading 4); (c), (d):
 # `dosmc-single` (the real plant, law (27)); (e), (f): both.
 
 # %%
@@ -154,7 +154,7 @@ display(HTML(figures.animation_html(gif, alt="TORA under dosmc-single")))
 display(Markdown(f"Animation: {len(gif) / 1e3:.0f} kB, 200 frames, 10 frames per second."))
 
 # %% [markdown]
-# ## Item 4: the real plant under $u_x$ alone and under $u_\theta$ alone
+# ## Reading 4: the real plant under $u_x$ alone and under $u_\theta$ alone
 #
 # The real TORA has one torque: applying the cart law (11) or the rotor law (22) to both
 # equations (scenarios `ux-only`, `utheta-only`). A run that stops (diverges or meets a
@@ -179,7 +179,7 @@ fig.tight_layout()
 plt.show()
 
 # %% [markdown]
-# ## Item 1: what the differentiator outputs
+# ## Reading 1: what the differentiator outputs
 #
 # $z_0$ tracks $\hat w$, $z_1 = \xi_{\hat w}$ is the derivative estimate used by the laws.
 # With the paper's gains $g = 0.001$ the condition of Levant's differentiator (the sign gain
@@ -223,7 +223,7 @@ display(
 )
 
 # %% [markdown]
-# ## Item 3: the fractional powers
+# ## Reading 3: the fractional powers
 #
 # The surfaces use $v^{s/t}$ (odd root, sign kept) and their derivatives $v^{s/t-1}$ (even
 # numerator, never negative), as `tora.laws.pow_odd` and `tora.laws.pow_even` compute them.
@@ -241,7 +241,7 @@ fig.tight_layout()
 plt.show()
 
 # %% [markdown]
-# ## Item 6: super-twisting (31) against the sign law (27)
+# ## Reading 6: super-twisting (31) against the sign law (27)
 #
 # The paper gives no $G_{T1}$, $G_{T2}$. With the paper's differentiator gains $\xi \approx 0$,
 # so the whole $J \dot{\hat w}$ term stays in $\dot\sigma_T$ as a perturbation; its derivative
@@ -282,7 +282,7 @@ fig.tight_layout()
 plt.show()
 
 # %% [markdown]
-# ## Item 7: the step
+# ## Reading 7: the step
 #
 # Fig. 3's runs repeated with half the step; each metric must agree within the tolerance of
 # `tora/claims.toml` (`[tolerances]`, fixed before measuring).

@@ -27,7 +27,8 @@
 #
 # Predictions start from `q = int pos = 0`, `pos(0)` (instant reaching), with `w_hat = w`
 # (`e_w = 0`) or with the linear observer error (`tora.linear.estimation_error_linear`) as
-# input; the simulation is `dosmc-separate` (idealised two-input plant, NOTES.md item 4).
+# input; the simulation is `dosmc-separate` (idealised two-input plant, reading 4 of
+# `docs/readings.md`).
 
 # %%
 import control as ct

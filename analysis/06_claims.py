@@ -13,10 +13,10 @@
 # %% [markdown]
 # # The paper's claims and the provenance
 #
-# Each claim P1-P9 of NOTES.md in measurable form: the paper's words, the metric, the measured
-# value, the verdict and its reason. Everything below is read from `tora/claims.toml` and
-# computed by `tora.claims.evaluate_claims`, the same code the tests assert on; nothing is
-# typed here.
+# Each claim P1-P9 of `docs/readings.md` in measurable form: the paper's words, the metric,
+# the measured value, the verdict and its reason. Everything below is read from
+# `tora/claims.toml` and computed by `tora.claims.evaluate_claims`, the same code the tests
+# assert on; nothing is typed here.
 
 # %%
 import html

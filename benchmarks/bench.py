@@ -7,16 +7,19 @@ the project's own simulator at ``dt / 2``.
 
 What is compared
 ----------------
-- ``tora`` warm: :func:`tora.sim.simulate_batch` after compilation, one trajectory, one
+- ``tora`` warm: :func:`tora.kernel.simulate_batch` after compilation, one trajectory, one
   thread, best of several repeats. Cold: the first call in a fresh ``python -c`` process,
   with an empty numba cache and with the cache that process left behind.
 - Pure-Python RK4: the same fixed-step RK4 written as a first implementation would be
   (numpy arrays, a Python loop), on the *same* right-hand side, de-compiled: every numba
-  function in :func:`tora.sim.closed_loop`'s call tree is replaced by its ``py_func``
+  function in the kernel's closed-loop right-hand side (:mod:`tora.kernel`) is replaced by its ``py_func``
   (:func:`pure_python`), so no model equation is re-typed here. A second row runs the
-  same Python loop calling the compiled ``closed_loop`` dispatcher once per evaluation.
+  same Python loop calling the compiled right-hand side once per evaluation.
+- A user's law: the LQR law written as a user would, ``fn(t, y, p) -> float`` through
+  :func:`tora.register_law`, against the built-in ``lqr`` (the same arithmetic): the ratio
+  of their warm run times is the cost of the open law interface (target <= 1.3).
 - python-control: ``ct.input_output_response`` on a ``ct.nlsys`` whose update function
-  calls the compiled ``closed_loop`` (all 16 states), with ``RK45`` on the exact-``sign``
+  calls the compiled closed-loop right-hand side (all 14 states), with ``RK45`` on the exact-``sign``
   law and ``LSODA`` on the boundary-layer law; ``scipy.integrate.solve_ivp`` directly on
   the same right-hand side. Each run is capped: the right-hand side raises once the
   wall-clock cap is exceeded, and the table says "did not finish in N s".
@@ -48,9 +51,10 @@ import numba
 import numpy as np
 from numba.core.registry import CPUDispatcher
 
-from tora import sim
-from tora.layout import LAWS, N_SIGNAL
-from tora.scenarios import prepare
+import tora
+from tora import kernel as sim
+from tora.observer import disturbance
+from tora.scenarios import Prepared, prepare
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = "dosmc-single"
@@ -63,7 +67,8 @@ BOUNDARY_LAYER = 0.05  # phi of the boundary-layer law used for LSODA
 CAP = 60.0  # s, wall-clock cap of each python-control / solve_ivp run
 SPEEDUP_TARGET = 100.0
 BATCH_TARGET = 60.0  # s for 1000 runs on 2 cores
-LAW = LAWS["single"]
+LAW = "single"
+RATIO_TARGET = 1.3  # a registered user law against the built-in law of the same arithmetic
 
 
 # --- the baselines ------------------------------------------------------------------------
@@ -85,7 +90,15 @@ def pure_python(fn: Callable, _memo: dict | None = None) -> Callable:
     if f in memo:
         return memo[f]
     glob = dict(f.__globals__)
-    twin = types.FunctionType(f.__code__, glob, f.__name__, f.__defaults__, f.__closure__)
+    cells = f.__closure__
+    if cells is not None:  # the kernel's functions are closures over the law's functions
+        cells = tuple(
+            types.CellType(pure_python(c.cell_contents, memo))
+            if isinstance(c.cell_contents, CPUDispatcher)
+            else c
+            for c in cells
+        )
+    twin = types.FunctionType(f.__code__, glob, f.__name__, f.__defaults__, cells)
     memo[f] = twin
     for name in f.__code__.co_names:
         value = glob.get(name)
@@ -94,11 +107,26 @@ def pure_python(fn: Callable, _memo: dict | None = None) -> Callable:
     return twin
 
 
+def closed_loop(pr: Prepared, compiled: bool = True) -> Callable:
+    """``rhs(t, X, dX)`` of the benchmark closed loop: the kernel's own right-hand side
+    (compiled, one compiled call per evaluation) or its :func:`pure_python` twin."""
+    k = sim.kernel(pr.law)
+    if compiled:
+        fn, dist = k.rhs, disturbance
+    else:
+        fn, dist = pure_python(sim._build(pr.law)[1]), pure_python(disturbance)
+    nz = np.zeros(4)
+
+    def rhs(t: float, X: np.ndarray, dX: np.ndarray) -> None:
+        w_x, w_th = dist(t, pr.p)
+        dX[:] = fn(t, X, w_x, w_th, pr.p, pr.p_law, nz)[0]
+
+    return rhs
+
+
 def rk4_python(
     rhs: Callable,
     X0: np.ndarray,
-    p: np.ndarray,
-    law: int,
     dt: float,
     t_final: float,
     dt_out: float,
@@ -110,12 +138,9 @@ def rk4_python(
     Parameters
     ----------
     rhs : callable
-        ``rhs(t, X, p, law, dX, y)`` writing ``dX`` (:func:`tora.sim.closed_loop` or its
-        :func:`pure_python` twin).
-    X0, p : ndarray
-        Initial closed-loop state and parameter vector.
-    law : int
-        Law code.
+        ``rhs(t, X, dX)`` writing ``dX`` (:func:`closed_loop`).
+    X0 : ndarray
+        Initial closed-loop state.
     dt, t_final, dt_out : float
         Step, horizon and output interval (s).
 
@@ -128,7 +153,6 @@ def rk4_python(
     decim = max(1, round(dt_out / dt))
     X = np.array(X0, dtype=float)
     k1, k2, k3, k4 = (np.zeros_like(X) for _ in range(4))
-    y = np.zeros(N_SIGNAL)
     out = np.zeros((n_steps // decim + 1, X.size))
     for k in range(n_steps + 1):
         t = k * dt
@@ -136,10 +160,10 @@ def rk4_python(
             out[k // decim] = X
         if k == n_steps:
             break
-        rhs(t, X, p, law, k1, y)
-        rhs(t + 0.5 * dt, X + 0.5 * dt * k1, p, law, k2, y)
-        rhs(t + 0.5 * dt, X + 0.5 * dt * k2, p, law, k3, y)
-        rhs(t + dt, X + dt * k3, p, law, k4, y)
+        rhs(t, X, k1)
+        rhs(t + 0.5 * dt, X + 0.5 * dt * k1, k2)
+        rhs(t + 0.5 * dt, X + 0.5 * dt * k2, k3)
+        rhs(t + dt, X + dt * k3, k4)
         X += dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
     return np.arange(out.shape[0]) * decim * dt, out
 
@@ -151,15 +175,15 @@ class CapExceeded(RuntimeError):
 class CountingRHS:
     """``f(t, x) -> dx/dt`` of the closed loop for scipy, counting its evaluations.
 
-    Calls the compiled :func:`tora.sim.closed_loop`; raises :class:`CapExceeded` when the
-    run has taken longer than ``cap`` seconds, so a crawling solver stays bounded.
+    Calls the compiled closed-loop right-hand side (:func:`closed_loop`); raises
+    :class:`CapExceeded` when the run has taken longer than ``cap`` seconds, so a crawling
+    solver stays bounded.
     """
 
-    def __init__(self, p: np.ndarray, law: int, cap: float):
-        self.p, self.law, self.cap = p, law, cap
+    def __init__(self, pr: Prepared, cap: float):
+        self.rhs, self.cap = closed_loop(pr), cap
         self.n = 0
         self.t_max = 0.0
-        self.y = np.zeros(N_SIGNAL)
         self.t0 = time.perf_counter()
 
     def __call__(self, t: float, x: np.ndarray) -> np.ndarray:
@@ -168,20 +192,65 @@ class CountingRHS:
         if self.n % 256 == 0 and time.perf_counter() - self.t0 > self.cap:
             raise CapExceeded
         dX = np.empty(x.shape[0])
-        sim.closed_loop(t, np.ascontiguousarray(x, dtype=float), self.p, self.law, dX, self.y)
+        self.rhs(t, np.ascontiguousarray(x, dtype=float), dX)
         return dX
 
 
+@numba.njit
+def user_lqr(t, y, p):
+    """The LQR law as a user writes it for :func:`tora.register_law`: ``u = -K x``."""
+    u = 0.0
+    for i in range(4):
+        u -= p[i] * y[i]
+    return u
+
+
+def user_law_ratio(reps: int, t_final: float) -> dict[str, Any]:
+    """Warm time of a registered user law against the built-in law of the same arithmetic.
+
+    Both run ``lqr-nodist``'s closed loop with the same gain ``K``; the built-in clips at
+    ``u_max`` itself, the user's law relies on the kernel's clip (``u_max = inf`` here).
+    A plain-Python version of the same law runs a 1 s horizon (the slow path).
+    """
+    builtin = prepare("lqr-nodist", t_final=t_final)
+    K = builtin.p_law[:4]
+    tora.register_law(
+        "bench-user-lqr", user_lqr, {f"k{i + 1}": float(K[i]) for i in range(4)}, replace=True
+    )
+    user = prepare("lqr-nodist", law="bench-user-lqr", t_final=t_final)
+    run_tora(builtin, t_final=t_final)
+    run_tora(user, t_final=t_final)
+    t_builtin, _ = best_time(lambda: run_tora(builtin, t_final=t_final), reps)
+    t_user, _ = best_time(lambda: run_tora(user, t_final=t_final), reps)
+    same = bool(np.array_equal(run_tora(builtin, t_final=t_final).X, run_tora(user, t_final=t_final).X))
+    tora.register_law("bench-user-lqr-py", user_lqr.py_func, dict(user.law.params), replace=True)
+    py = prepare("lqr-nodist", law="bench-user-lqr-py", t_final=1.0)
+    run_tora(py, t_final=0.01)
+    t_py, _ = best_time(lambda: run_tora(py, t_final=1.0), 1)
+    return {
+        "horizon_s": t_final,
+        "builtin_s": t_builtin,
+        "user_s": t_user,
+        "ratio": t_user / t_builtin,
+        "identical": same,
+        "python_law_1s_s": t_py,
+    }
+
+
 # --- measurements -------------------------------------------------------------------------
-def setup(boundary_layer: float = 0.0, **overrides: Any) -> tuple[np.ndarray, np.ndarray]:
-    """``(X0, p)`` of the benchmark closed loop (``dosmc-single`` with ``[sim]`` overrides)."""
-    _, _, X0, p = prepare(SCENARIO, boundary_layer=boundary_layer, **overrides)
-    return X0, p
+def setup(boundary_layer: float = 0.0, law: str = LAW, **overrides: Any) -> Prepared:
+    """The benchmark closed loop (``dosmc-single`` with ``[sim]`` overrides), prepared."""
+    return prepare(SCENARIO, law=law, boundary_layer=boundary_layer, **overrides)
 
 
-def run_tora(X0, p, dt=DT, t_final=T_FINAL, dt_out=DT_OUT, threads=1) -> sim.BatchOutput:
+def run_tora(
+    pr: Prepared, X0=None, dt=DT, t_final=T_FINAL, dt_out=DT_OUT, threads=1
+) -> sim.BatchOutput:
     """One call of the compiled batch simulator; raises if a trajectory stopped early."""
-    out = sim.simulate_batch(X0, p, LAW, dt, t_final, dt_out, threads=threads)
+    s = pr.config.sim
+    s = type(s)(**{**s.to_dict(), "dt": dt, "t_final": t_final, "dt_out": dt_out})
+    X0 = pr.X0 if X0 is None else X0
+    out = sim.simulate_batch(pr.law, X0, pr.p, pr.p_law, s, threads=threads, progress=False)
     if np.any(out.status != 0):
         raise RuntimeError(f"benchmark trajectory stopped early: {out.status}")
     return out
@@ -211,9 +280,10 @@ def run_scipy(tool: str, method: str, phi: float, rtol: float, atol: float, ref,
     """One python-control or ``solve_ivp`` run of the closed loop; a result row (dict)."""
     import scipy.integrate
 
-    X0, p = setup(phi)
+    pr = setup(phi)
+    X0 = pr.X0
     t_eval = np.arange(round(T_FINAL / DT_OUT) + 1) * DT_OUT
-    f = CountingRHS(p, LAW, cap)
+    f = CountingRHS(pr, cap)
     row = {
         "tool": tool,
         "method": method,
@@ -271,24 +341,24 @@ def cold_start(cache_root: Path) -> dict[str, Any]:
         f"""
         import json, time
         t0 = time.perf_counter()
-        from tora import sim
+        from tora import kernel as sim
         from tora.jit import CACHE_DIR
         from tora.scenarios import prepare
         t1 = time.perf_counter()
-        _, _, X0, p = prepare({SCENARIO!r})
+        pr = prepare({SCENARIO!r})
         t2 = time.perf_counter()
-        sim.simulate_batch(X0, p, {LAW}, {DT!r}, {T_FINAL!r}, {DT_OUT!r}, threads=1)
+        sim.simulate_batch(pr.law, pr.X0, pr.p, pr.p_law, pr.config.sim, threads=1)
         t3 = time.perf_counter()
-        sim.simulate_batch(X0, p, {LAW}, {DT!r}, {T_FINAL!r}, {DT_OUT!r}, threads=1)
+        sim.simulate_batch(pr.law, pr.X0, pr.p, pr.p_law, pr.config.sim, threads=1)
         t4 = time.perf_counter()
-        st = sim._run_batch.stats
+        st = sim.kernel(pr.law).batch.stats
         print(json.dumps({{"import_s": t1 - t0, "first_call_s": t3 - t2, "second_call_s": t4 - t3,
                           "cache_hits": sum(st.cache_hits.values()),
                           "cache_misses": sum(st.cache_misses.values()),
                           "cache_dir": str(CACHE_DIR)}}))
         """
     )
-    env = dict(os.environ, NUMBA_CACHE_DIR=str(cache_root))
+    env = dict(os.environ, TORA_CACHE_DIR=str(cache_root))
     t0 = time.perf_counter()
     proc = subprocess.run(
         [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
@@ -303,8 +373,7 @@ def perturbed(n: int, seed: int = 0) -> np.ndarray:
     rng = np.random.default_rng(seed)
     X0s = []
     for a, b in rng.uniform(0.9, 1.1, size=(n, 2)):
-        X0, _ = setup(x0=(0.1 * a, 0.0, math.pi / 12 * b, 0.0))
-        X0s.append(X0)
+        X0s.append(setup(x0=(0.1 * a, 0.0, math.pi / 12 * b, 0.0)).X0)
     return np.array(X0s)
 
 
@@ -435,17 +504,17 @@ def main(argv: list[str] | None = None) -> int:
     res["cold_start"] = {"no_cache": cold, "warm_cache": warm_cache}
 
     # -- warm tora, references, accuracy ------------------------------------------------
-    X0, p = setup()
-    X0_bl, p_bl = setup(BOUNDARY_LAYER)
-    run_tora(X0, p, t_final=0.01)  # compile (or load) before timing
-    sim.closed_loop(0.0, X0, p, LAW, np.zeros_like(X0), np.zeros(N_SIGNAL))  # its Python entry
+    pr = setup()
+    pr_bl = setup(BOUNDARY_LAYER)
+    run_tora(pr, t_final=0.01)  # compile (or load) before timing
+    closed_loop(pr)(0.0, pr.X0, np.zeros_like(pr.X0))  # its Python entry
     reps = 3 if quick else 7
-    warm, warm_med = best_time(lambda: run_tora(X0, p), reps)
-    warm_bl, _ = best_time(lambda: run_tora(X0_bl, p_bl), 3)
-    ref = run_tora(X0, p, dt=DT / 2)
-    ref_bl = run_tora(X0_bl, p_bl, dt=DT / 2)
-    ours = run_tora(X0, p)
-    ours_bl = run_tora(X0_bl, p_bl)
+    warm, warm_med = best_time(lambda: run_tora(pr), reps)
+    warm_bl, _ = best_time(lambda: run_tora(pr_bl), 3)
+    ref = run_tora(pr, dt=DT / 2)
+    ref_bl = run_tora(pr_bl, dt=DT / 2)
+    ours = run_tora(pr)
+    ours_bl = run_tora(pr_bl)
     e_ours = errors(ours.t, ours.X[0], ref)
     e_ours_bl = errors(ours_bl.t, ours_bl.X[0], ref_bl)
     n_steps = round(T_FINAL / DT)
@@ -461,14 +530,16 @@ def main(argv: list[str] | None = None) -> int:
         "ns_per_step": warm / n_steps * 1e9,
     }
 
+    res["user_law"] = user_law_ratio(reps, 2.0 if quick else T_FINAL)
+
     # -- pure-Python baselines ----------------------------------------------------------
     t_py = 0.5 if quick else T_FINAL
-    py_rhs = pure_python(sim.closed_loop)
+    py_rhs = closed_loop(pr, compiled=False)
     t0 = time.perf_counter()
-    tp, Xp = rk4_python(py_rhs, X0, p, LAW, DT, t_py, DT_OUT)
+    tp, Xp = rk4_python(py_rhs, pr.X0, DT, t_py, DT_OUT)
     pure_s = time.perf_counter() - t0
     t0 = time.perf_counter()
-    td, Xd = rk4_python(sim.closed_loop, X0, p, LAW, DT, t_py, DT_OUT)
+    td, Xd = rk4_python(closed_loop(pr), pr.X0, DT, t_py, DT_OUT)
     disp_s = time.perf_counter() - t0
     scale = T_FINAL / t_py  # 1 unless --quick (then extrapolated, and labelled so)
     n_py = round(t_py / DT) * 4
@@ -512,8 +583,8 @@ def main(argv: list[str] | None = None) -> int:
     for n in Ns:
         for threads in (1, 2):
             t0, c0 = time.perf_counter(), time.process_time()
-            out = sim.simulate_batch(
-                X0s_all[:n], p, LAW, DT, t_batch, BATCH_DT_OUT, threads=threads
+            out = run_tora(
+                pr, X0s_all[:n], t_final=t_batch, dt_out=BATCH_DT_OUT, threads=threads
             )
             wall, cpu = time.perf_counter() - t0, time.process_time() - c0
             batch_rows.append(
@@ -532,13 +603,12 @@ def main(argv: list[str] | None = None) -> int:
 
     # -- cost growth ----------------------------------------------------------------------
     Ts = [2.5, 5.0, 10.0, 20.0] + ([] if quick else [40.0])
-    grow_T = [(T, best_time(lambda T=T: run_tora(X0, p, t_final=T), 3)[0]) for T in Ts]
+    grow_T = [(T, best_time(lambda T=T: run_tora(pr, t_final=T), 3)[0]) for T in Ts]
     dts = [2e-4, 1e-4, 5e-5] + ([] if quick else [2.5e-5])
     t_dt = 2.0 if quick else T_FINAL
     grow_dt = []
     for dt in dts:
-        X0d, pd = setup(dt=dt)
-        grow_dt.append((dt, best_time(lambda X0d=X0d, pd=pd, dt=dt: run_tora(X0d, pd, dt=dt, t_final=t_dt), 3)[0]))  # fmt: skip
+        grow_dt.append((dt, best_time(lambda dt=dt: run_tora(pr, dt=dt, t_final=t_dt), 3)[0]))
     slope = lambda xs, ys: float(np.polyfit(np.log(xs), np.log(ys), 1)[0])  # noqa: E731
     b2 = [r for r in batch_rows if r["threads"] == 2]
     res["growth"] = {
@@ -700,6 +770,17 @@ def main(argv: list[str] | None = None) -> int:
             no_compile,
             f"first call {fmt_t(warm_cache['first_call_s'])} (warm run {fmt_t(warm)}; "
             f"{warm_cache['cache_misses']} compilations); import {fmt_t(warm_cache['import_s'])}",
+        )
+    )
+    ul = res["user_law"]
+    targets.append(
+        (
+            f"a registered user law within {RATIO_TARGET:g}x of the built-in law of the same "
+            "arithmetic",
+            ul["ratio"] <= RATIO_TARGET,
+            f"{ul['ratio']:.2f}x ({fmt_t(ul['user_s'])} vs {fmt_t(ul['builtin_s'])} for "
+            f"{ul['horizon_s']:g} s; identical trajectories: {ul['identical']}; the same law "
+            f"in plain Python: {fmt_t(ul['python_law_1s_s'])} for 1 s)",
         )
     )
     acc_ok = max(e_ours) <= TOL and max(e_ours_bl) <= TOL

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from numba.core.registry import CPUDispatcher
 
-from tora import sim
+from tora import kernel
 
 _PATH = Path(__file__).resolve().parents[1] / "benchmarks" / "bench.py"
 
@@ -26,31 +26,33 @@ def _bench():
 
 
 def _called(fn, seen):
-    """Functions and numba dispatchers reachable from ``fn`` through its global names."""
+    """Functions and numba dispatchers reachable from ``fn`` through its globals and closure."""
     if fn in seen:
         return
     seen.add(fn)
     if isinstance(fn, CPUDispatcher):
         return
-    for name in fn.__code__.co_names:
-        value = fn.__globals__.get(name)
+    refs = [fn.__globals__.get(name) for name in fn.__code__.co_names]
+    refs += [c.cell_contents for c in fn.__closure__ or ()]
+    for value in refs:
         if isinstance(value, CPUDispatcher | types.FunctionType):
             _called(value, seen)
 
 
 def test_pure_python_twin_compiles_nothing():
     seen = set()
-    _called(_bench().pure_python(sim.closed_loop), seen)
-    assert len(seen) > 5  # closed_loop, the law dispatcher, plant, observer, ...
+    law = _bench().setup().law
+    _called(_bench().pure_python(kernel._build(law)[1]), seen)
+    assert len(seen) > 5  # the right-hand side, the law, plant, observer, ...
     assert not [f for f in seen if isinstance(f, CPUDispatcher)]
 
 
 def test_pure_python_rk4_matches_compiled_simulator():
     bench = _bench()
-    X0, p = bench.setup()
+    pr = bench.setup()
     t_final, dt = 0.01, 1e-4
-    t, X = bench.rk4_python(bench.pure_python(sim.closed_loop), X0, p, bench.LAW, dt, t_final, dt)
-    out = sim.simulate_batch(X0, p, bench.LAW, dt, t_final, dt, threads=1)
+    t, X = bench.rk4_python(bench.closed_loop(pr, compiled=False), pr.X0, dt, t_final, dt)
+    out = bench.run_tora(pr, dt=dt, t_final=t_final, dt_out=dt)
     assert out.status[0] == 0
     np.testing.assert_array_equal(t, out.t)
     assert np.max(np.abs(X - out.X[0])) <= 1e-12
@@ -58,8 +60,7 @@ def test_pure_python_rk4_matches_compiled_simulator():
 
 def test_errors_on_reference_grid():
     bench = _bench()
-    X0, p = bench.setup()
-    ref = sim.simulate_batch(X0, p, bench.LAW, 1e-4, 0.01, 1e-3, threads=1)
+    ref = bench.run_tora(bench.setup(), dt=1e-4, t_final=0.01, dt_out=1e-3)
     X = ref.X[0, ::2].copy()
     X[1, 0] += 2e-3
     X[2, 2] -= 3e-3

@@ -3,7 +3,9 @@ import pytest
 from scipy.linalg import expm
 
 import tora
-from tora.layout import N_STATE, P_OBSX, pack
+from tora.bridge import pack
+from tora.layout import N_CORE as N_STATE
+from tora.layout import P_OBSX
 from tora.observer import exo_observer_rhs, levant_rhs, observers
 
 

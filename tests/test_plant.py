@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import tora
-from tora.layout import pack
+from tora.bridge import pack
 from tora.plant import energy, eq1_accelerations, eq2_terms, nlsys
 
 
@@ -14,7 +14,7 @@ def test_eq1_and_eq2_agree_on_random_states(paper):
     for _ in range(200):
         x = rng.uniform([-0.5, -3, -2 * np.pi, -30], [0.5, 3, 2 * np.pi, 30])
         u = rng.uniform(-1, 1)
-        f1, b1, f2, b2 = eq2_terms(*x, p)
+        f1, b1, f2, b2 = eq2_terms(*x, p, 0)
         acc = eq1_accelerations(x, u, paper.plant)
         np.testing.assert_allclose([f1 + b1 * u, f2 + b2 * u], acc, rtol=1e-10, atol=1e-9)
 

@@ -233,11 +233,11 @@ def test_page_shows_everything(page):
         *(f"({k}) " for k in "abcdef"),
         "Animation",
         *(f"P{i}" for i in range(1, 10)),
-        "Separate laws (item 4)",
-        "Differentiator (item 1)",
-        "Powers (item 3)",
-        "Item 6",
-        "Item 7",
+        "Separate laws (reading 4)",
+        "Differentiator (reading 1)",
+        "Powers (reading 3)",
+        "Reading 6",
+        "Reading 7",
     ):
         assert needle in text, f"{needle!r} not on the page"
     assert checks["gifs"] >= 1, "the animation is missing"

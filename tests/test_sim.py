@@ -2,9 +2,9 @@ import numpy as np
 import pytest
 
 import tora
-from tora.layout import LAWS
+from tora.kernel import simulate_batch
+from tora.result import Result, SimulationError
 from tora.scenarios import prepare, run_batch
-from tora.sim import Result, SimulationError, simulate_batch
 
 
 def test_result_names_and_npz_round_trip(tmp_path):
@@ -61,11 +61,14 @@ def test_bound_stops_with_time_state_and_scenario():
 
 
 def test_nonfinite_state_is_caught():
-    _, _, X0, p = prepare("open-loop")
-    X0 = X0.copy()
+    pr = prepare("open-loop", state_bound=1e300)  # the bound check alone cannot stop it
+    X0 = pr.X0.copy()
     X0[3] = 1e200  # rotor rate: x4^2 overflows in f1
-    out = simulate_batch(X0, p, LAWS["none"], 1e-4, 0.01, 1e-3)
-    assert out.status[0] != 0
+    sim = pr.config.sim.__class__(**{**pr.config.sim.to_dict(), "t_final": 0.01})
+    out = simulate_batch(pr.law, X0, pr.p, pr.p_law, sim)
+    from tora.layout import NONFINITE
+
+    assert out.status[0] == NONFINITE and out.k_stop[0] == 1
 
 
 def test_compiled_cache_is_on_disk():

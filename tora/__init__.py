@@ -1,19 +1,57 @@
 """tora: reproduce and check 'Disturbance Observer-Based Sliding Mode Control of TORA
-System for Floating Wind Turbines'."""
+System for Floating Wind Turbines'.
 
+The submodules (``tora.metrics``, ``tora.linear``, ...) are loaded on first use.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+from .laws import model_terms
 from .params import Config, ConfigError, load_config
+from .registry import LAWS, Law, LawError, register_law, unregister_law
+from .result import Result, SimulationError
 from .scenarios import SCENARIOS, run_batch, run_scenario
-from .sim import Result, SimulationError
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 __all__ = [
+    "LAWS",
     "SCENARIOS",
     "Config",
     "ConfigError",
+    "Law",
+    "LawError",
     "Result",
     "SimulationError",
+    "closed_loop_nlsys",
+    "initial_state",
     "load_config",
+    "model_terms",
+    "register_law",
     "run_batch",
     "run_scenario",
+    "unregister_law",
 ]
+
+_SUBMODULES = (
+    "bridge", "claims", "cli", "closedloop", "compare", "figures", "jit", "kernel", "laws",
+    "layout", "linear", "metrics", "noise", "observer", "params", "plant", "provenance",
+    "registry", "result", "scenarios",
+)  # fmt: skip
+_LAZY = {"closed_loop_nlsys": "closedloop", "initial_state": "closedloop"}
+
+
+def __getattr__(name: str) -> Any:
+    # PEP 562: submodules and python-control helpers on first use (control is slow to import)
+    if name in _SUBMODULES:
+        return importlib.import_module(f".{name}", __name__)
+    if name in _LAZY:
+        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+    raise AttributeError(f"module 'tora' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *_SUBMODULES, *_LAZY])

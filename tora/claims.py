@@ -19,7 +19,7 @@ from .metrics import diverged_metrics, residual, settling_time
 from .metrics import metrics as scenario_metrics
 from .params import Config
 from .scenarios import SCENARIOS, run_batch, run_scenario
-from .sim import Result, SimulationError
+from .result import Result, SimulationError
 
 __all__ = [
     "CLAIMS_FILE",

@@ -13,7 +13,7 @@ from collections.abc import Sequence
 
 from .params import ConfigError, load_config
 from .scenarios import SCENARIOS, run_scenario
-from .sim import SimulationError
+from .result import SimulationError
 
 EXIT_CONFIG = 2
 EXIT_DIVERGED = 1

@@ -13,7 +13,7 @@ from typing import Any
 from .claims import NOT, PARTLY, REPRODUCED, Runs, load_claims
 from .params import Config
 from .scenarios import scenario
-from .sim import SimulationError
+from .result import SimulationError
 
 __all__ = [
     "COLUMNS",

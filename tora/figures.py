@@ -1,9 +1,10 @@
 """The paper's figures, drawn by code: Fig. 1, Fig. 2, the six panels of Fig. 3 and an
 animation of the TORA.
 
-Fig. 1 and Fig. 2 are drawings made from the model's own parameters (NOTES.md, "The
-figures"); Fig. 3 plots simulated trajectories (:func:`tora.run_scenario`). Every function
-returns a matplotlib object and draws nothing it did not compute; captions are the paper's.
+Fig. 1 and Fig. 2 are drawings made from the model's own parameters
+(docs/readings.md#figures); Fig. 3 plots simulated trajectories (:func:`tora.run_scenario`).
+Every function returns a matplotlib object and draws nothing it did not compute; captions
+are the paper's.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-    from .sim import Result
+    from .result import Result
 
 __all__ = [
     "CAPTIONS",

@@ -1,81 +1,68 @@
 """Sliding surfaces and control laws: the paper's DO-SMC (5)-(31) and the baselines.
 
-Each equation is one compiled function. :func:`control` dispatches on the law code of
-:mod:`tora.layout` and is called by the simulator's closed-loop right-hand side.
+Each equation is one compiled function; each law is a full-form law function
+(:mod:`tora.registry`) registered at the bottom of this module, built into its own
+kernel by :func:`tora.kernel.kernel` exactly like a user's law.
 
-Readings of NOTES.md used here: real odd-root powers (item 3), the derivative estimate
-``xi`` is the differentiator's second state (item 1), the "separate" laws drive an
-idealised two-input plant (item 4).
+Readings of the paper (docs/readings.md) used here: real odd-root powers (reading 3), the
+derivative estimate ``xi`` is the differentiator's second state (reading 1), the
+"separate" laws drive an idealised two-input plant (reading 4).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
+
+import numpy as np
 
 from .jit import njit
 from .layout import (
-    LAW_ISMC,
-    LAW_LQR,
-    LAW_NONE,
-    LAW_SEPARATE,
-    LAW_SINGLE,
-    LAW_SMC,
-    LAW_SUPERTWIST,
-    LAW_UX,
-    P_B1_MIN,
-    P_BL,
-    P_C1,
-    P_C2,
-    P_C3,
-    P_C4,
-    P_C5,
-    P_C6,
-    P_DEN_MIN,
-    P_GAMTH,
-    P_GAMX,
-    P_GT,
-    P_GT1,
-    P_GT2,
-    P_GTH,
-    P_GX,
-    P_LQR,
-    P_SMC_ALPHA,
-    P_SMC_G,
-    P_SMC_K,
-    P_SMC_LTH,
-    P_SMC_LX,
-    P_STH,
-    P_SX,
-    P_TTH,
-    P_TX,
-    P_UMAX,
-    S_E,
-    S_IS,
-    S_IX1,
-    S_IX3,
-    S_X1,
-    S_X2,
-    S_X3,
-    S_X4,
-    Y_ST,
-    Y_STH,
-    Y_SX,
-    Y_U,
-    Y_UTH,
-    Y_UX,
+    C_DWHTH,
+    C_DWHX,
+    C_MODEL,
+    C_WHTH,
+    C_WHX,
+    C_X1,
+    C_X2,
+    C_X3,
+    C_X4,
+    OK,
+    S_LAW,
+    SINGULAR,
+    Y_LAW,
+    slots,
 )
+from .params import Config, Smc
+from .plant import eq2_terms, plant_vector
+from .registry import LawError, register_law
 
-# status codes returned by the compiled code
-OK = 0
-NONFINITE = 1
-BOUND = 2
-SINGULAR = 3
-STATUS_TEXT = {
-    OK: "ok",
-    NONFINITE: "state became non-finite",
-    BOUND: "state exceeded the bound [sim] state_bound",
-    SINGULAR: "control law denominator near zero (singularity)",
-}
+__all__ = [
+    "DOSMC_PARAMS",
+    "LQR_PARAMS",
+    "SMC_PARAMS",
+    "guarded_input",
+    "law_single",
+    "law_subsystem",
+    "model_terms",
+    "pow_even",
+    "pow_odd",
+    "smc_law",
+    "surface",
+    "surface_terms",
+    "switch",
+]
+
+
+@njit
+def model_terms(y):
+    """``f1, b1, f2, b2`` of eq. (2) at the measured state, with the ``[model]`` parameters.
+
+    For a law's input vector ``y`` (:mod:`tora.registry`); compiled, callable from a user's
+    ``numba.njit`` law: ``f1, b1, f2, b2 = model_terms(y)``. Units as
+    :func:`tora.plant.eq2_terms`.
+    """
+    return eq2_terms(y[C_X1], y[C_X2], y[C_X3], y[C_X4], y, C_MODEL)
 
 
 @njit
@@ -89,7 +76,7 @@ def switch(sigma, phi):
 
 @njit
 def pow_odd(v, s, t):
-    """``v^(s/t)`` for odd ``s, t``: the real odd root, ``sign(v) |v|^(s/t)`` (NOTES.md item 3).
+    """``v^(s/t)`` for odd ``s, t``: the real odd root, ``sign(v) |v|^(s/t)`` (reading 3 of docs/readings.md).
 
     Written as ``v |v|^((s - t)/t)`` (the same number) so that, inlined next to
     :func:`pow_even` of the same ``v``, the compiler evaluates one ``pow`` for both.
@@ -99,7 +86,7 @@ def pow_odd(v, s, t):
 
 @njit
 def pow_even(v, s, t):
-    """``v^(s/t - 1) = |v|^((s - t)/t)``: even numerator, never negative (NOTES.md item 3)."""
+    """``v^(s/t - 1) = |v|^((s - t)/t)``: even numerator, never negative (reading 3 of docs/readings.md)."""
     return abs(v) ** ((s - t) / t)
 
 
@@ -168,40 +155,69 @@ def supertwist_rhs(sigma_T, G_T2, phi):
     return -G_T2 * switch(sigma_T, phi)
 
 
-@njit
-def lqr_input(X, p):
-    """State feedback ``u = -K x`` of the LQR baseline, clipped at ``[sim] u_max``.
+# --- the laws' parameter vectors ----------------------------------------------------------
+# Every slot of a law's vector p is named here; the packers below fill them from the config.
+_GUARDS = ("phi", "u_max", "b1_min", "den_min")  # boundary layer, torque limit, singularity
+DOSMC_PARAMS = (*Smc.__dataclass_fields__, *_GUARDS)
+_D = slots(DOSMC_PARAMS)
+D_C1, D_C2, D_C3, D_C4, D_C5, D_C6 = (_D[f"c{i}"] for i in range(1, 7))
+D_SX, D_TX, D_STH, D_TTH = (_D[k] for k in ("s_x", "t_x", "s_theta", "t_theta"))
+D_GAMX, D_GAMTH = _D["gamma_x"], _D["gamma_theta"]
+D_GX, D_GTH, D_GT, D_GT1, D_GT2 = (_D[k] for k in ("G_x", "G_theta", "G_T", "G_T1", "G_T2"))
+D_PHI, D_UMAX, D_B1MIN, D_DENMIN = (_D[k] for k in _GUARDS)
 
-    ``K`` is :func:`tora.linear.lqr_gain`: ``ct.lqr`` on the linearisation at ``x = 0``
-    with Bryson's weights of ``[baselines]``.
+LQR_PARAMS = ("k1", "k2", "k3", "k4", "u_max")
+_L = slots(LQR_PARAMS)
+L_K, L_UMAX = _L["k1"], _L["u_max"]
+
+SMC_PARAMS = ("lambda_x", "lambda_theta", "alpha", "G", "k", *_GUARDS)
+_M = slots(SMC_PARAMS)
+M_LX, M_LTH, M_ALPHA, M_G, M_K = (_M[k] for k in ("lambda_x", "lambda_theta", "alpha", "G", "k"))
+M_PHI, M_UMAX, M_B1MIN = _M["phi"], _M["u_max"], _M["b1_min"]
+
+# the law's own states and signals, after the core ones (tora.layout S_LAW, Y_LAW)
+DOSMC_STATES = ("int_x1", "int_x3")  # integrals in (5), (21)
+DOSMC_SIGNALS = ("sigma_x", "sigma_theta", "sigma_T")
+SPLIT_SIGNALS = (*DOSMC_SIGNALS, "u_x", "u_theta")
+Z_IX1, Z_IX3, Z_E = S_LAW, S_LAW + 1, S_LAW + 2
+Y_SX, Y_STH, Y_ST, Y_UX, Y_UTH = (Y_LAW + i for i in range(5))
+
+
+# --- compiled pieces shared by the laws ---------------------------------------------------
+@njit
+def lqr_input(y, p):
+    """State feedback ``u = -K x`` of the LQR baseline on the measured state, clipped at ``u_max``.
+
+    ``K`` is :func:`tora.linear.lqr_gain`: ``ct.lqr`` on the linearisation of ``[model]`` at
+    ``x = 0`` with Bryson's weights of ``[baselines]``.
     """
     u = 0.0
     for i in range(4):
-        u -= p[P_LQR + i] * X[i]
-    return max(-p[P_UMAX], min(p[P_UMAX], u))
+        u -= p[L_K + i] * y[C_X1 + i]
+    return max(-p[L_UMAX], min(p[L_UMAX], u))
 
 
 @njit
-def smc_surfaces(X, p):
+def smc_surfaces(y, p):
     """Linear surfaces of the conventional hierarchical SMC baseline (no disturbance estimate).
 
     ``s_x = lambda_x x1 + x2``, ``s_theta = lambda_theta x3 + x4``, ``S = alpha s_x + s_theta``.
     The weights are the Ackermann design of :func:`tora.linear.smc_surface_design`.
     """
-    s_x = p[P_SMC_LX] * X[S_X1] + X[S_X2]
-    s_th = p[P_SMC_LTH] * X[S_X3] + X[S_X4]
-    return s_x, s_th, p[P_SMC_ALPHA] * s_x + s_th
+    s_x = p[M_LX] * y[C_X1] + y[C_X2]
+    s_th = p[M_LTH] * y[C_X3] + y[C_X4]
+    return s_x, s_th, p[M_ALPHA] * s_x + s_th
 
 
 @njit
-def smc_nominal(X, f1, b1, f2, b2, p):
+def smc_nominal(y, f1, b1, f2, b2, p):
     """``S' = drift + gain u`` along the undisturbed plant (2): returns ``(drift, gain)``.
 
     ``drift = alpha (lambda_x x2 + f1) + lambda_theta x4 + f2``, ``gain = alpha b1 + b2``;
     ``gain`` cannot vanish while ``|alpha| < (M_x + m_e) / (m_e l)`` (about 256).
     """
-    a = p[P_SMC_ALPHA]
-    drift = a * (p[P_SMC_LX] * X[S_X2] + f1) + p[P_SMC_LTH] * X[S_X4] + f2
+    a = p[M_ALPHA]
+    drift = a * (p[M_LX] * y[C_X2] + f1) + p[M_LTH] * y[C_X4] + f2
     return drift, a * b1 + b2
 
 
@@ -227,76 +243,217 @@ def smc_law(drift, gain, S, s_switch, k, G, phi, den_min, u_max):
     return guarded_input(drift + k * S + G * switch(s_switch, phi), gain, den_min, u_max)
 
 
+
 @njit
-def control(law, X, f1, b1, f2, b2, w_hat_x, w_hat_th, xi_x, xi_th, p, y, dX):
-    """Evaluate the law ``law`` (a code of :mod:`tora.layout`) at the closed-loop state ``X``.
+def dosmc_surfaces(y, p, X, dX, Y):
+    """The surfaces (5), (21), (24) and the terms ``I, J`` of (26) at the law's input ``y``.
 
-    Writes the law's internal state derivatives into ``dX`` and its surfaces and inputs into
-    ``y``. Returns ``(u_cart, u_rotor, status)``: the torque seen by the cart and by the
-    rotor equation (equal on the real plant).
+    Logs ``sigma_x, sigma_theta, sigma_T`` and writes the integrals' derivatives
+    ``(int x1)' = x1``, ``(int x3)' = x3``. Returns ``(s_x, s_th, s_T, Ix, Jx, Ith, Jth)``.
     """
-    phi = p[P_BL]
-    u_max = p[P_UMAX]
-    x1, x2, x3, x4 = X[S_X1], X[S_X2], X[S_X3], X[S_X4]
-    if law == LAW_NONE:
-        y[Y_U] = 0.0
-        return 0.0, 0.0, OK
-    if law == LAW_LQR:
-        u = lqr_input(X, p)
-        y[Y_U] = u
-        return u, u, OK
-    if law == LAW_SMC or law == LAW_ISMC:
-        s_x, s_th, S = smc_surfaces(X, p)
-        drift, gain = smc_nominal(X, f1, b1, f2, b2, p)
-        s_switch = S
-        if law == LAW_ISMC:
-            s_switch, dX[S_IS] = ismc_surface(S, X[S_IS], p[P_SMC_K])
-        y[Y_SX], y[Y_STH], y[Y_ST] = s_x, s_th, s_switch
-        # gain = alpha b1 + b2 never vanishes for the designed alpha (smc_nominal): b1_min
-        # only guards against a user-configured alpha near (M_x + m_e) / (m_e l)
-        u, status = smc_law(
-            drift, gain, S, s_switch, p[P_SMC_K], p[P_SMC_G], phi, p[P_B1_MIN], u_max
-        )
-        y[Y_U] = u
-        return u, u, status
-
-    # --- the paper's DO-SMC ---
-    s_x = surface(x1, x2, w_hat_x, X[S_IX1], p[P_C1], p[P_C2], p[P_C3], p[P_GAMX], p[P_SX], p[P_TX])
+    x1, x2, x3, x4 = y[C_X1], y[C_X2], y[C_X3], y[C_X4]
+    w_hat_x, w_hat_th = y[C_WHX], y[C_WHTH]
+    s_x = surface(
+        x1, x2, w_hat_x, X[Z_IX1], p[D_C1], p[D_C2], p[D_C3], p[D_GAMX], p[D_SX], p[D_TX]
+    )
     s_th = surface(
-        x3, x4, w_hat_th, X[S_IX3], p[P_C4], p[P_C5], p[P_C6], p[P_GAMTH], p[P_STH], p[P_TTH]
+        x3, x4, w_hat_th, X[Z_IX3], p[D_C4], p[D_C5], p[D_C6], p[D_GAMTH], p[D_STH], p[D_TTH]
     )
-    Ix, Jx = surface_terms(x1, x2, w_hat_x, p[P_C1], p[P_C2], p[P_C3], p[P_GAMX], p[P_SX], p[P_TX])
+    Ix, Jx = surface_terms(
+        x1, x2, w_hat_x, p[D_C1], p[D_C2], p[D_C3], p[D_GAMX], p[D_SX], p[D_TX]
+    )
     Ith, Jth = surface_terms(
-        x3, x4, w_hat_th, p[P_C4], p[P_C5], p[P_C6], p[P_GAMTH], p[P_STH], p[P_TTH]
+        x3, x4, w_hat_th, p[D_C4], p[D_C5], p[D_C6], p[D_GAMTH], p[D_STH], p[D_TTH]
     )
-    y[Y_SX] = s_x
-    y[Y_STH] = s_th
     s_T = s_x + s_th  # eq. (24)
-    y[Y_ST] = s_T
-    if law == LAW_SINGLE:
-        u, status = law_single(
-            f1, b1, f2, b2, Ix, Ith, Jx, Jth, xi_x, xi_th,
-            p[P_GT] * switch(s_T, phi), p[P_DEN_MIN], u_max,
-        )  # fmt: skip
-        y[Y_U] = u
-        return u, u, status
-    if law == LAW_SUPERTWIST:
-        reaching = p[P_GT1] * math.sqrt(abs(s_T)) * switch(s_T, phi) - X[S_E]
-        dX[S_E] = supertwist_rhs(s_T, p[P_GT2], phi)
-        u, status = law_single(
-            f1, b1, f2, b2, Ix, Ith, Jx, Jth, xi_x, xi_th, reaching, p[P_DEN_MIN], u_max
-        )
-        y[Y_U] = u
-        return u, u, status
-    u_x, st_x = law_subsystem(f1, b1, Ix, Jx, xi_x, p[P_GX], switch(s_x, phi), p[P_B1_MIN], u_max)
-    u_th, st_th = law_subsystem(f2, b2, Ith, Jth, xi_th, p[P_GTH], switch(s_th, phi), 0.0, u_max)
-    y[Y_UX] = u_x
-    y[Y_UTH] = u_th
-    if law == LAW_SEPARATE:
-        return u_x, u_th, max(st_x, st_th)
-    if law == LAW_UX:
-        y[Y_U] = u_x
-        return u_x, u_x, st_x
-    # LAW_UTHETA
-    y[Y_U] = u_th
+    Y[Y_SX] = s_x
+    Y[Y_STH] = s_th
+    Y[Y_ST] = s_T
+    dX[Z_IX1] = x1
+    dX[Z_IX3] = x3
+    return s_x, s_th, s_T, Ix, Jx, Ith, Jth
+
+
+@njit
+def single_law(t, y, p, X, dX, Y):
+    """Law (27) on the real plant: ``u`` of :func:`law_single` with ``G_T sgn(sigma_T)``."""
+    f1, b1, f2, b2 = model_terms(y)
+    _, _, s_T, Ix, Jx, Ith, Jth = dosmc_surfaces(y, p, X, dX, Y)
+    u, status = law_single(
+        f1, b1, f2, b2, Ix, Ith, Jx, Jth, y[C_DWHX], y[C_DWHTH],
+        p[D_GT] * switch(s_T, p[D_PHI]), p[D_DENMIN], p[D_UMAX],
+    )  # fmt: skip
+    return u, u, status
+
+
+@njit
+def supertwisting_law(t, y, p, X, dX, Y):
+    """Law (31): reaching term ``G_T1 |sigma_T|^(1/2) sgn(sigma_T) - E``, ``E' = -G_T2 sgn``."""
+    f1, b1, f2, b2 = model_terms(y)
+    _, _, s_T, Ix, Jx, Ith, Jth = dosmc_surfaces(y, p, X, dX, Y)
+    phi = p[D_PHI]
+    reaching = p[D_GT1] * math.sqrt(abs(s_T)) * switch(s_T, phi) - X[Z_E]
+    dX[Z_E] = supertwist_rhs(s_T, p[D_GT2], phi)
+    u, status = law_single(
+        f1, b1, f2, b2, Ix, Ith, Jx, Jth, y[C_DWHX], y[C_DWHTH], reaching, p[D_DENMIN], p[D_UMAX]
+    )
+    return u, u, status
+
+
+@njit
+def split_laws(y, p, X, dX, Y):
+    """Laws (11) and (22), each from its own surface: ``(u_x, st_x, u_th, st_th)``."""
+    f1, b1, f2, b2 = model_terms(y)
+    s_x, s_th, _, Ix, Jx, Ith, Jth = dosmc_surfaces(y, p, X, dX, Y)
+    phi, u_max = p[D_PHI], p[D_UMAX]
+    u_x, st_x = law_subsystem(
+        f1, b1, Ix, Jx, y[C_DWHX], p[D_GX], switch(s_x, phi), p[D_B1MIN], u_max
+    )
+    u_th, st_th = law_subsystem(f2, b2, Ith, Jth, y[C_DWHTH], p[D_GTH], switch(s_th, phi), 0.0, u_max)
+    Y[Y_UX] = u_x
+    Y[Y_UTH] = u_th
+    return u_x, st_x, u_th, st_th
+
+
+@njit
+def separate_law(t, y, p, X, dX, Y):
+    """(11) on subsystem (3) and (22) on subsystem (4): the idealised two-input plant."""
+    u_x, st_x, u_th, st_th = split_laws(y, p, X, dX, Y)
+    return u_x, u_th, max(st_x, st_th)
+
+
+@njit
+def ux_law(t, y, p, X, dX, Y):
+    """(11) alone on the real one-input plant (reading 4)."""
+    u_x, st_x, _, _ = split_laws(y, p, X, dX, Y)
+    return u_x, u_x, st_x
+
+
+@njit
+def utheta_law(t, y, p, X, dX, Y):
+    """(22) alone on the real one-input plant (reading 4)."""
+    _, _, u_th, st_th = split_laws(y, p, X, dX, Y)
     return u_th, u_th, st_th
+
+
+@njit
+def zero_law(t, y, p, X, dX, Y):
+    """``u = 0``: the open loop."""
+    return 0.0, 0.0, OK
+
+
+@njit
+def lqr_law(t, y, p, X, dX, Y):
+    """``u = -K x`` (:func:`lqr_input`)."""
+    u = lqr_input(y, p)
+    return u, u, OK
+
+
+@njit
+def smc_baseline(t, y, p, X, dX, Y):
+    """Conventional hierarchical SMC: linear surfaces, equivalent control, no observer."""
+    f1, b1, f2, b2 = model_terms(y)
+    s_x, s_th, S = smc_surfaces(y, p)
+    drift, gain = smc_nominal(y, f1, b1, f2, b2, p)
+    Y[Y_SX], Y[Y_STH], Y[Y_ST] = s_x, s_th, S
+    # gain = alpha b1 + b2 never vanishes for the designed alpha (smc_nominal): b1_min
+    # only guards against a user-configured alpha near (M_x + m_e) / (m_e l)
+    u, status = smc_law(drift, gain, S, S, p[M_K], p[M_G], p[M_PHI], p[M_B1MIN], p[M_UMAX])
+    return u, u, status
+
+
+@njit
+def ismc_baseline(t, y, p, X, dX, Y):
+    """Integral SMC: the same surface, switching on ``S_I = S + int_s`` (:func:`ismc_surface`)."""
+    f1, b1, f2, b2 = model_terms(y)
+    s_x, s_th, S = smc_surfaces(y, p)
+    drift, gain = smc_nominal(y, f1, b1, f2, b2, p)
+    s_switch, dX[S_LAW] = ismc_surface(S, X[S_LAW], p[M_K])
+    Y[Y_SX], Y[Y_STH], Y[Y_ST] = s_x, s_th, s_switch
+    u, status = smc_law(
+        drift, gain, S, s_switch, p[M_K], p[M_G], p[M_PHI], p[M_B1MIN], p[M_UMAX]
+    )
+    return u, u, status
+
+
+# --- packers: the config tables into the laws' vectors --------------------------------------
+def _no_overrides(name: str, overrides: Mapping[str, float]) -> None:
+    if overrides:
+        raise LawError(
+            f"law {name!r}: takes its parameters from the config tables "
+            f"(e.g. --set smc.G_T=50), not law_params {dict(overrides)!r}"
+        )
+
+
+def _b1_at_rest(cfg: Config) -> tuple[float, float]:
+    """``b1, b2`` of the controller's model at ``x = 0``: the scale of the singularity guards."""
+    _, b1, _, b2 = eq2_terms(0.0, 0.0, 0.0, 0.0, plant_vector(cfg.controller_model), 0)
+    return b1, b2
+
+
+def pack_dosmc(cfg: Config, overrides: Mapping[str, float], name: str = "dosmc") -> np.ndarray:
+    """The DO-SMC laws' vector :data:`DOSMC_PARAMS` from ``[smc]``, ``[sim]`` and ``[model]``."""
+    _no_overrides(name, overrides)
+    smc, sim = cfg.smc, cfg.sim
+    b1, b2 = _b1_at_rest(cfg)
+    p = np.zeros(len(DOSMC_PARAMS))
+    for key, value in smc.to_dict().items():
+        p[_D[key]] = value
+    p[D_PHI], p[D_UMAX] = sim.boundary_layer, sim.u_max
+    p[D_B1MIN] = sim.singular_tol * abs(b1)
+    p[D_DENMIN] = sim.singular_tol * abs(smc.c2 * b1 + smc.c5 * b2)
+    return p
+
+
+def pack_lqr(cfg: Config, overrides: Mapping[str, float]) -> np.ndarray:
+    """``K`` of :func:`tora.linear.lqr_gain` on the ``[model]``, then ``u_max``."""
+    _no_overrides("lqr", overrides)
+    from .linear import lqr_gain  # python-control takes ~2 s to import: only for this law
+
+    return np.array([*lqr_gain(cfg.believed()), cfg.sim.u_max])
+
+
+def pack_smc(cfg: Config, overrides: Mapping[str, float], name: str = "smc") -> np.ndarray:
+    """The SMC baselines' vector :data:`SMC_PARAMS` from ``[baselines]``, ``[sim]``, ``[model]``."""
+    _no_overrides(name, overrides)
+    b, sim = cfg.baselines, cfg.sim
+    b1, _ = _b1_at_rest(cfg)
+    values = {
+        "lambda_x": b.smc_lambda_x, "lambda_theta": b.smc_lambda_theta, "alpha": b.smc_alpha,
+        "G": b.smc_G, "k": b.smc_k, "phi": sim.boundary_layer, "u_max": sim.u_max,
+        "b1_min": sim.singular_tol * abs(b1), "den_min": 0.0,
+    }  # fmt: skip
+    return np.array([values[k] for k in SMC_PARAMS])
+
+
+def _ismc_init(cfg: Config, p: np.ndarray, X0: np.ndarray) -> np.ndarray:
+    """``int_s(0) = -S(x0)``: no reaching phase (:func:`ismc_surface`)."""
+    return np.array([-smc_surfaces(X0[:4].copy(), p)[2]])
+
+
+# --- the registry entries --------------------------------------------------------------------
+_DOSMC = {"form": "full", "states": DOSMC_STATES, "pack": pack_dosmc}
+register_law("none", zero_law, form="full", title="u = 0")
+register_law(
+    "separate", separate_law, signals=SPLIT_SIGNALS, two_inputs=True,
+    title="(11) and (22), each on its own subsystem (idealised two-input plant)", **_DOSMC,
+)  # fmt: skip
+register_law(
+    "single", single_law, signals=DOSMC_SIGNALS, title="single hierarchical DO-SMC (27)", **_DOSMC
+)
+register_law(
+    "supertwisting", supertwisting_law, form="full", states=(*DOSMC_STATES, "E"),
+    signals=DOSMC_SIGNALS, pack=pack_dosmc, title="super-twisting DO-SMC (31)",
+)  # fmt: skip
+register_law("ux", ux_law, signals=SPLIT_SIGNALS, title="(11) alone", **_DOSMC)
+register_law("utheta", utheta_law, signals=SPLIT_SIGNALS, title="(22) alone", **_DOSMC)
+register_law("lqr", lqr_law, form="full", pack=pack_lqr, smooth=True, title="LQR baseline")
+register_law(
+    "smc", smc_baseline, form="full", signals=DOSMC_SIGNALS, pack=pack_smc,
+    title="conventional SMC baseline",
+)  # fmt: skip
+register_law(
+    "ismc", ismc_baseline, form="full", states=("int_s",), signals=DOSMC_SIGNALS,
+    pack=lambda cfg, o: pack_smc(cfg, o, "ismc"), init=_ismc_init,
+    title="integral SMC baseline",
+)  # fmt: skip

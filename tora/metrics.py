@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from .sim import Result, SimulationError
+from .result import Result, SimulationError
 
 __all__ = [
     "chattering",

@@ -7,7 +7,7 @@ equation ``y' = v + w``. With ``p(x) = K y`` (so ``l(x) = dp/dx`` maps to ``K``)
     xi_hat = z + K y,   w_hat = C xi_hat,   z' = A xi_hat - K (C xi_hat + v)
 
 whose estimation error ``e = xi - xi_hat`` obeys ``e' = (A - K C) e`` exactly. The two
-TORA instances (cart: ``k1, k2`` on ``x1``; rotor: ``k3, k4`` on ``x3``, NOTES.md item 2)
+TORA instances (cart: ``k1, k2`` on ``x1``; rotor: ``k3, k4`` on ``x3``, reading 2 of docs/readings.md)
 are data, :func:`observers`.
 """
 
@@ -38,7 +38,7 @@ __all__ = [
 
 @njit
 def disturbance(t, p):
-    """True mismatched disturbances ``w = a sin(omega t + phase)`` (m/s, rad/s), NOTES.md item 5.
+    """True mismatched disturbances ``w = a sin(omega t + phase)`` (m/s, rad/s), reading 5 of docs/readings.md.
 
     With the default values this is the output of the exosystem ``A = [[0, 2], [-2, 0]]``,
     ``C = [1, 0]`` of Sec. IV.
@@ -81,7 +81,7 @@ def exo_observer_rhs(X, s, y, v, p, o, dX):
 
 @njit
 def levant_rhs(d0, d1, f, g0, g1):
-    """Levant's first-order differentiator of ``f``, eqs. (10)/(23) corrected (NOTES.md item 1).
+    """Levant's first-order differentiator of ``f``, eqs. (10)/(23) corrected (reading 1 of docs/readings.md).
 
     ``d0' = -g0 |d0 - f|^(1/2) sign(d0 - f) + d1``, ``d1' = -g1 sign(d0 - f)``; ``d1`` is the
     derivative estimate (the paper's ``xi``/``Gamma``). It differentiates the observer

@@ -17,6 +17,7 @@ import dataclasses
 import hashlib
 import json
 import math
+import numbers
 import tomllib
 from dataclasses import dataclass, field, fields
 from pathlib import Path
@@ -29,6 +30,8 @@ __all__ = [
     "Differentiator",
     "Disturbance",
     "Initial",
+    "Model",
+    "Noise",
     "Observer",
     "Plant",
     "Sim",
@@ -52,7 +55,17 @@ _RULES = {
     ),
     "positive_or_inf": (lambda v: v > 0 and not math.isnan(v), "must be > 0 (inf: no limit)"),
     "fraction": (lambda v: math.isfinite(v) and 0 < v < 1, "must be in (0, 1)"),
+    "count": (
+        lambda v: math.isfinite(v) and v >= 0 and float(v).is_integer() and v < 2**63,
+        "must be a whole number >= 0",
+    ),
 }
+
+
+try:  # numpy is a dependency, but params stays importable on its own
+    from numpy import bool_ as np_bool
+except ImportError:  # pragma: no cover
+    np_bool = bool
 
 
 def _p(default: float, unit: str, rule: str = "positive", doc: str = "") -> Any:
@@ -67,9 +80,11 @@ class _Table:
     def __post_init__(self) -> None:
         for f in fields(self):  # type: ignore[arg-type]
             value = getattr(self, f.name)
-            if isinstance(value, bool) or not isinstance(value, int | float):
+            # numpy scalars are numbers too; booleans are not
+            if isinstance(value, bool | np_bool) or not isinstance(value, numbers.Real):
                 raise ConfigError(f"config: [{self.table}] {f.name} = {value!r}: must be a number")
-            object.__setattr__(self, f.name, float(value))
+            value = float(value)
+            object.__setattr__(self, f.name, value)
             check, text = _RULES[f.metadata["rule"]]
             if not check(float(value)):
                 raise ConfigError(f"config: [{self.table}] {f.name} = {value!r}: {text}")
@@ -115,10 +130,23 @@ class Plant(_Table):
 
 
 @dataclass(frozen=True)
+class Model(Plant):
+    """What the controller and the observer believe the plant is: the keys of ``[plant]``.
+
+    A config without a ``[model]`` table uses ``[plant]`` (a controller that knows the plant
+    exactly). Every law and design that uses plant parameters (``f1, b1, f2, b2`` of
+    eq. (2), the LQR and SMC surface designs, the singularity guards) reads the model;
+    the simulator integrates ``[plant]``.
+    """
+
+    table = "model"
+
+
+@dataclass(frozen=True)
 class Smc(_Table):
     """Gains of the DO-SMC surfaces (5), (21), (24) and laws (11), (22), (27), (31); Sec. V.
 
-    ``G_T1``, ``G_T2`` (super-twisting, (31)) are not given by the paper (NOTES.md item 6);
+    ``G_T1``, ``G_T2`` (super-twisting, (31)) are not given by the paper (reading 6 of docs/readings.md);
     see :func:`tora.laws` docs and the report for the choice.
     """
 
@@ -164,7 +192,7 @@ class Observer(_Table):
 
 @dataclass(frozen=True)
 class Differentiator(_Table):
-    """Levant's differentiator (10), (23) as corrected in NOTES.md item 1."""
+    """Levant's differentiator (10), (23) as corrected in reading 1 of docs/readings.md."""
 
     table = "differentiator"
     g0: float = _p(0.001, "sqrt(units)/s", doc="cart, root gain")
@@ -175,7 +203,7 @@ class Differentiator(_Table):
 
 @dataclass(frozen=True)
 class Disturbance(_Table):
-    """True mismatched disturbance ``w = a sin(omega t + phase)``, NOTES.md item 5.
+    """True mismatched disturbance ``w = a sin(omega t + phase)``, reading 5 of docs/readings.md.
 
     Its frequency is independent of the observer's assumed ``[observer] omega``.
     """
@@ -204,7 +232,7 @@ class Initial(_Table):
 
 @dataclass(frozen=True)
 class Sim(_Table):
-    """Integration settings (NOTES.md items 7, 8) and the safety limits."""
+    """Integration settings (readings 7, 8 of docs/readings.md) and the safety limits."""
 
     table = "sim"
     dt: float = _p(1e-4, "s", doc="fixed RK4 step")
@@ -221,15 +249,74 @@ class Sim(_Table):
         "fraction",
         doc="stop when a law's denominator falls below this x its value at x=0",
     )
+    control_period: float = _p(
+        0.0,
+        "s",
+        "nonnegative",
+        doc="0: continuous control; T > 0: controller sampled every T s, torque held (ZOH)",
+    )
+    max_output_bytes: float = _p(
+        2e9, "bytes", doc="refuse a run whose recorded output would exceed this"
+    )
+    max_steps: float = _p(1e9, "steps", doc="refuse a run of more integration steps than this")
 
     def _check(self) -> None:
-        ratio = self.dt_out / self.dt
-        if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
+        for key in ("dt_out", "control_period"):
+            value = getattr(self, key)
+            if key == "control_period" and value == 0.0:
+                continue
+            ratio = value / self.dt
+            if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6 * max(1.0, ratio):
+                raise ConfigError(
+                    f"config: [sim] {key} = {value!r}: must be a whole multiple of dt = {self.dt!r}"
+                )
+        if self.t_final < self.dt_out:
             raise ConfigError(
-                f"config: [sim] dt_out = {self.dt_out!r}: must be a whole multiple of dt = {self.dt!r}"
+                f"config: [sim] t_final = {self.t_final!r}: must be >= dt_out = {self.dt_out!r}"
             )
-        if self.t_final < self.dt:
-            raise ConfigError(f"config: [sim] t_final = {self.t_final!r}: must be >= dt")
+        ratio = self.t_final / self.dt_out
+        if abs(ratio - round(ratio)) > 1e-6 * max(1.0, ratio):
+            raise ConfigError(
+                f"config: [sim] t_final = {self.t_final!r}: must be a whole multiple of "
+                f"dt_out = {self.dt_out!r} (the last sample is at t_final)"
+            )
+
+    @property
+    def n_steps(self) -> int:
+        """Integration steps from 0 to ``t_final``."""
+        return round(self.t_final / self.dt)
+
+    @property
+    def decimation(self) -> int:
+        """Steps per output sample."""
+        return max(1, round(self.dt_out / self.dt))
+
+    @property
+    def period_steps(self) -> int:
+        """Steps per control sample (0: continuous)."""
+        return round(self.control_period / self.dt) if self.control_period > 0 else 0
+
+
+@dataclass(frozen=True)
+class Noise(_Table):
+    """Seeded Gaussian measurement noise on the state the controller measures.
+
+    Drawn once per control sample (``[sim] control_period``), or once per integration
+    step and held over its RK4 stages when the control is continuous. The draw of sample
+    ``k`` depends only on ``seed``, ``k`` and the channel, so a run is the same alone, in a
+    batch and on any number of threads.
+    """
+
+    table = "noise"
+    std_x1: float = _p(0.0, "m", "nonnegative", doc="standard deviation on x1")
+    std_x2: float = _p(0.0, "m/s", "nonnegative", doc="standard deviation on x2")
+    std_x3: float = _p(0.0, "rad", "nonnegative", doc="standard deviation on x3")
+    std_x4: float = _p(0.0, "rad/s", "nonnegative", doc="standard deviation on x4")
+    seed: float = _p(0.0, "1", "count", doc="seed of the noise sequence")
+
+    @property
+    def enabled(self) -> bool:
+        return any(getattr(self, f"std_x{i}") > 0 for i in range(1, 5))
 
 
 @dataclass(frozen=True)
@@ -274,8 +361,10 @@ class Baselines(_Table):
 
 _TABLES: dict[str, type[_Table]] = {
     cls.table: cls
-    for cls in (Plant, Smc, Observer, Differentiator, Disturbance, Initial, Sim, Baselines)
-}
+    for cls in (
+        Plant, Model, Smc, Observer, Differentiator, Disturbance, Initial, Sim, Noise, Baselines
+    )
+}  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -283,13 +372,26 @@ class Config:
     """The complete set of parameters of a run; every table defaults to the paper."""
 
     plant: Plant = field(default_factory=Plant)
+    model: Model | None = None  # None: the controller knows [plant]
     smc: Smc = field(default_factory=Smc)
     observer: Observer = field(default_factory=Observer)
     differentiator: Differentiator = field(default_factory=Differentiator)
     disturbance: Disturbance = field(default_factory=Disturbance)
     initial: Initial = field(default_factory=Initial)
     sim: Sim = field(default_factory=Sim)
+    noise: Noise = field(default_factory=Noise)
     baselines: Baselines = field(default_factory=Baselines)
+
+    @property
+    def controller_model(self) -> Plant:
+        """The plant parameters the controller believes: ``[model]``, or ``[plant]``."""
+        return self.model if self.model is not None else self.plant
+
+    def believed(self) -> Config:
+        """This config with ``[plant]`` replaced by ``[model]``: the input of every design."""
+        if self.model is None:
+            return self
+        return dataclasses.replace(self, plant=Plant(**self.model.to_dict()), model=None)
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> Config:
@@ -306,15 +408,26 @@ class Config:
         return cls(**kwargs)
 
     def to_dict(self) -> dict[str, dict[str, float]]:
-        return {name: getattr(self, name).to_dict() for name in _TABLES}
+        """Nested ``{table: {key: value}}``; ``model`` only when it is set."""
+        return {
+            name: getattr(self, name).to_dict()
+            for name in _TABLES
+            if getattr(self, name) is not None
+        }
 
     def replace(self, **tables: dict[str, Any]) -> Config:
-        """A copy with some values changed: ``cfg.replace(sim={"dt": 5e-5})``."""
+        """A copy with some values changed: ``cfg.replace(sim={"dt": 5e-5})``.
+
+        A ``model`` change on a config without ``[model]`` starts from ``[plant]``.
+        """
         data = self.to_dict()
         for table, values in tables.items():
             if table not in _TABLES:
                 raise ConfigError(f"config: unknown table [{table}]")
-            data[table] = {**data[table], **values}
+            if not isinstance(values, dict):
+                raise ConfigError(f"config: [{table}] must be a table, got {values!r}")
+            start = data.get(table, data["plant"] if table == "model" else {})
+            data[table] = {**start, **values}
         return Config.from_dict(data)
 
     def hash(self) -> str:

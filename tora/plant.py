@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .jit import njit
-from .layout import P_I, P_KX, P_L, P_ME, P_MX, pack
+from .layout import P_PLANT, PLANT_I, PLANT_KX, PLANT_L, PLANT_ME, PLANT_MX
 from .params import Config, Plant
 
 if TYPE_CHECKING:  # python-control takes ~2 s to import: only where needed
@@ -26,11 +26,12 @@ __all__ = [
     "mass_matrix",
     "nlsys",
     "plant_rhs",
+    "plant_vector",
 ]
 
 
 @njit
-def eq2_terms(x1, x2, x3, x4, p):
+def eq2_terms(x1, x2, x3, x4, p, o):
     """``f1, b1, f2, b2`` of eq. (2): ``x2' = f1 + b1 u``, ``x4' = f2 + b2 u``.
 
     Parameters
@@ -38,7 +39,10 @@ def eq2_terms(x1, x2, x3, x4, p):
     x1, x2, x3, x4 : float
         Cart position (m), cart velocity (m/s), rotor angle (rad), rotor rate (rad/s).
     p : ndarray
-        Parameter vector from :func:`tora.layout.pack`.
+        A vector holding a plant block ``m_e, M_x, k_x, I, l`` (kg, kg, N/m, kg m^2, m).
+    o : int
+        Offset of that block in ``p``: :data:`tora.layout.P_PLANT` (the truth) or
+        :data:`tora.layout.P_MODEL` (the controller's model) of the core parameter vector.
 
     Returns
     -------
@@ -47,7 +51,8 @@ def eq2_terms(x1, x2, x3, x4, p):
     f2 : float  (rad/s^2)
     b2 : float  (rad/s^2 per N m)
     """
-    me, mx, kx, inertia, l = p[P_ME], p[P_MX], p[P_KX], p[P_I], p[P_L]
+    me, mx, kx = p[o + PLANT_ME], p[o + PLANT_MX], p[o + PLANT_KX]
+    inertia, l = p[o + PLANT_I], p[o + PLANT_L]
     mel = me * l
     j = me * l * l + inertia
     c = math.cos(x3)
@@ -66,7 +71,7 @@ def plant_rhs(x1, x2, x3, x4, u_cart, u_rotor, w_x, w_theta, p):
 
     ``x1' = x2 + w_x``, ``x2' = f1 + b1 u_cart``, ``x3' = x4 + w_theta``,
     ``x4' = f2 + b2 u_rotor``. The real TORA has one torque, ``u_cart = u_rotor = u``;
-    two separate inputs give the idealised decomposition of NOTES.md item 4.
+    two separate inputs give the idealised decomposition of reading 4 of docs/readings.md.
 
     Parameters
     ----------
@@ -77,9 +82,9 @@ def plant_rhs(x1, x2, x3, x4, u_cart, u_rotor, w_x, w_theta, p):
     w_x, w_theta : float
         Mismatched disturbances (m/s, rad/s).
     p : ndarray
-        Parameter vector.
+        Core parameter vector; the plant block at :data:`tora.layout.P_PLANT` is used.
     """
-    f1, b1, f2, b2 = eq2_terms(x1, x2, x3, x4, p)
+    f1, b1, f2, b2 = eq2_terms(x1, x2, x3, x4, p, P_PLANT)
     return x2 + w_x, f1 + b1 * u_cart, x4 + w_theta, f2 + b2 * u_rotor
 
 
@@ -117,17 +122,29 @@ def energy(x: np.ndarray, plant: Plant) -> np.ndarray:
     return kinetic + 0.5 * plant.k_x * x1**2
 
 
+def plant_vector(plant: Plant) -> np.ndarray:
+    """The plant block ``m_e, M_x, k_x, I, l`` (SI) as a vector: :func:`plant_rhs` reads it
+    as a core parameter vector, whose plant block comes first (``P_PLANT = 0``)."""
+    return np.array([getattr(plant, k) for k in Plant.__dataclass_fields__], dtype=float)
+
+
 def nlsys(config: Config | None = None, name: str = "tora") -> ct.NonlinearIOSystem:
     """python-control view of eqs. (3)/(4) with one torque: inputs ``u, w_x, w_theta``.
 
     The update function calls :func:`plant_rhs`, the same compiled right-hand side
-    as the simulator; outputs are the four states.
+    as the simulator; outputs are the four states. The ``[plant]`` keys are the system's
+    parameters: ``params={"k_x": 1000.0}`` in ``ct.input_output_response`` or
+    ``ct.linearize`` overrides them for that call (unknown keys are an error).
     """
     import control as ct
 
-    p = pack(config or Config())
+    plant = (config or Config()).plant
+    defaults = plant.to_dict()
+    p0 = plant_vector(plant)
 
     def update(t, x, u, params):
+        # the plant block alone is a valid vector for plant_rhs: it sits at P_PLANT = 0
+        p = p0 if params == defaults else plant_vector(Plant.from_dict(params))
         return np.array(plant_rhs(x[0], x[1], x[2], x[3], u[0], u[0], u[1], u[2], p))
 
     return ct.nlsys(
@@ -136,5 +153,7 @@ def nlsys(config: Config | None = None, name: str = "tora") -> ct.NonlinearIOSys
         states=["x1", "x2", "x3", "x4"],
         inputs=["u", "w_x", "w_theta"],
         outputs=["x1", "x2", "x3", "x4"],
+        params=defaults,
         name=name,
     )
+

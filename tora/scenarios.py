@@ -1,41 +1,36 @@
 """Named runs: each scenario is a complete description of one simulation.
 
-A scenario fixes the law, whether the disturbance acts, which signals are logged and
-any table values that define it; everything else comes from the config (paper defaults).
-:func:`run_scenario` is the Python entry point; ``tora simulate NAME`` the CLI one.
+A scenario fixes the law, whether the disturbance acts and any table values that define
+it; everything else comes from the config (paper defaults). :func:`run_scenario` is the
+Python entry point (``tora simulate NAME`` the CLI one); any registered law can be run
+in place of the scenario's own (``law=``, ``law_params=``).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+import numbers
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, fields
 from typing import Any
 
 import numpy as np
 
-from .layout import LAWS, N_STATE, S_DTH, S_DX, S_IS, pack
-from .observer import observers
+from . import laws as _laws  # noqa: F401  (registers the built-in laws)
+from .bridge import decode, initial_state, logged_signals, pack
+from .kernel import simulate_batch
 from .params import Config, ConfigError, Sim
-from .sim import Result, SimulationError, result_from_batch, simulate_batch
+from .registry import Law, get_law
+from .result import Result, SimulationError
 
 __all__ = [
     "SCENARIOS",
     "Scenario",
+    "prepare",
     "register",
     "run_batch",
     "run_scenario",
     "scenario",
 ]
-
-PLANT_SIGNALS = ("x1", "x2", "x3", "x4")
-OBSERVER_SIGNALS = (
-    "w_x", "w_theta", "w_hat_x", "w_hat_theta", "z_x1", "z_x2", "z_theta1", "z_theta2",
-    "d_x0", "xi_x", "d_theta0", "xi_theta",
-)  # fmt: skip
-DOSMC_SIGNALS = ("sigma_x", "sigma_theta", "sigma_T")
-
-# the differentiator derivative estimates are states; these names alias them
-_ALIASES = {"xi_x": "d_x1", "xi_theta": "d_theta1"}
 
 
 @dataclass(frozen=True)
@@ -49,39 +44,26 @@ class Scenario:
     title : str
         One line for listings and figure captions.
     law : str
-        Key of :data:`tora.layout.LAWS`.
+        Name of a registered law (:func:`tora.register_law`).
     disturbed : bool
         ``False`` zeroes both disturbance amplitudes.
-    signals : tuple of str
-        Signals besides the plant state and observer signals to log.
     tables : dict
         Table values that define the scenario, applied over the user config.
     source : str
-        Where the run comes from (figure of the paper, NOTES.md item, issue).
-    gain : callable, optional
-        ``gain(config) -> ndarray``: a state-feedback gain computed at run time (LQR).
+        Where the run comes from (figure of the paper, reading of docs/readings.md, issue).
     """
 
     name: str
     title: str
     law: str
     disturbed: bool = True
-    signals: tuple[str, ...] = ("u",)
     tables: dict[str, dict[str, Any]] = field(default_factory=dict)
     source: str = ""
-    gain: Callable[[Config], np.ndarray] | None = None
-
-    def __post_init__(self) -> None:
-        if self.law not in LAWS:
-            raise ValueError(f"scenario {self.name!r}: unknown law {self.law!r}")
-
-    @property
-    def logged(self) -> tuple[str, ...]:
-        return PLANT_SIGNALS + OBSERVER_SIGNALS + self.signals
 
     def config(self, base: Config | None = None) -> Config:
         """The scenario's effective config on top of ``base``."""
-        cfg = (base or Config()).replace(**self.tables) if self.tables else (base or Config())
+        base = as_config(base)
+        cfg = base.replace(**self.tables) if self.tables else base
         if not self.disturbed:
             cfg = cfg.replace(disturbance={"amplitude_x": 0.0, "amplitude_theta": 0.0})
         return cfg
@@ -99,13 +81,36 @@ def register(sc: Scenario) -> Scenario:
 
 
 def scenario(name: str) -> Scenario:
+    """The registered scenario ``name``."""
     try:
         return SCENARIOS[name]
-    except KeyError:
-        raise KeyError(f"unknown scenario {name!r}; known: {', '.join(SCENARIOS)}") from None
+    except (KeyError, TypeError):
+        raise ConfigError(f"unknown scenario {name!r}; known: {', '.join(SCENARIOS)}") from None
+
+
+def as_config(config: Config | Mapping[str, Any] | None) -> Config:
+    """``None`` (the paper), a :class:`Config`, or a nested dict of tables."""
+    if config is None:
+        return Config()
+    if isinstance(config, Config):
+        return config
+    if isinstance(config, Mapping):
+        return Config.from_dict(dict(config))
+    raise ConfigError(f"config = {config!r}: must be a tora.Config, a dict of tables or None")
 
 
 _SIM_KEYS = {f.name for f in fields(Sim)}
+_STATE = ("x1", "x2", "x3", "x4")
+
+
+def _row(value: Any, what: str) -> tuple[float, float, float, float]:
+    try:
+        row = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ConfigError(f"{what} = {value!r}: must be 4 numbers (x1, x2, x3, x4)") from None
+    if row.shape != (4,) or not np.all(np.isfinite(row)):
+        raise ConfigError(f"{what} = {value!r}: must be 4 finite numbers (x1, x2, x3, x4)")
+    return tuple(float(v) for v in row)
 
 
 def apply_overrides(cfg: Config, overrides: dict[str, Any]) -> Config:
@@ -119,10 +124,7 @@ def apply_overrides(cfg: Config, overrides: dict[str, Any]) -> Config:
         if key in _SIM_KEYS:
             tables.setdefault("sim", {})[key] = value
         elif key == "x0":
-            x0 = tuple(float(v) for v in value)
-            if len(x0) != 4:
-                raise ConfigError(f"x0 = {value!r}: must have 4 entries (x1, x2, x3, x4)")
-            tables["initial"] = dict(zip(("x1", "x2", "x3", "x4"), x0, strict=True))
+            tables["initial"] = dict(zip(_STATE, _row(value, "x0"), strict=True))
         elif isinstance(value, dict):
             tables.setdefault(key, {}).update(value)
         else:
@@ -130,35 +132,44 @@ def apply_overrides(cfg: Config, overrides: dict[str, Any]) -> Config:
     return cfg.replace(**tables) if tables else cfg
 
 
-def initial_state(cfg: Config, sc: Scenario, p: np.ndarray) -> np.ndarray:
-    """Closed-loop initial state: plant from ``[initial]``, ``z(0) = 0``, integrals 0,
-    differentiators at ``(w_hat(0), 0)`` (NOTES.md item 1), ISMC integral at ``-S(x0)``."""
-    X0 = np.zeros(N_STATE)
-    x = np.array(cfg.initial.as_tuple())
-    X0[:4] = x
-    obs_x, obs_th = observers(cfg)
-    X0[S_DX] = obs_x.estimate(np.zeros(2), x[0])
-    X0[S_DTH] = obs_th.estimate(np.zeros(2), x[2])
-    if sc.law == "ismc":
-        from .laws import smc_surfaces
+@dataclass(frozen=True)
+class Prepared:
+    """A scenario resolved into everything the kernel needs, before it runs."""
 
-        X0[S_IS] = -smc_surfaces(X0, p)[2]
-    return X0
+    scenario: Scenario
+    law: Law
+    config: Config
+    X0: np.ndarray
+    p: np.ndarray
+    p_law: np.ndarray
 
 
-def prepare(name: str, config: Config | None = None, **overrides: Any):
-    """Resolve a scenario into ``(scenario, config, X0, p)`` without running it."""
+def _resolve(cfg: Config, law: Law, law_params: Mapping[str, float] | None):
+    p_law = law.vector(cfg, law_params)
+    return pack(cfg), p_law, initial_state(cfg, law, p_law)
+
+
+def prepare(
+    name: str,
+    config: Config | Mapping[str, Any] | None = None,
+    law: str | Law | None = None,
+    law_params: Mapping[str, float] | None = None,
+    **overrides: Any,
+) -> Prepared:
+    """Resolve a scenario (and optionally another law) without running it."""
     sc = scenario(name)
+    lw = get_law(law if law is not None else sc.law)
     cfg = apply_overrides(sc.config(config), overrides)
-    p = pack(cfg, lqr_gain=sc.gain(cfg) if sc.gain else None)
-    return sc, cfg, initial_state(cfg, sc, p), p
+    p, p_law, X0 = _resolve(cfg, lw, law_params)
+    return Prepared(sc, lw, cfg, X0, p, p_law)
 
 
-def _meta(sc: Scenario, cfg: Config) -> dict[str, Any]:
+def _meta(sc: Scenario, law: Law, cfg: Config, law_params: Mapping | None) -> dict[str, Any]:
     return {
         "scenario": sc.name,
         "title": sc.title,
-        "law": sc.law,
+        "law": law.name,
+        "law_params": dict(law_params or {}),
         "source": sc.source,
         "config": cfg.to_dict(),
         "config_hash": cfg.hash(),
@@ -169,84 +180,95 @@ def _meta(sc: Scenario, cfg: Config) -> dict[str, Any]:
     }
 
 
-def _names(sc: Scenario) -> tuple[str, ...]:
-    return tuple(_ALIASES.get(n, n) for n in sc.logged)
-
-
-def _rename(res: Result) -> Result:
-    inverse = {v: k for k, v in _ALIASES.items()}
-    res.signals = {inverse.get(k, k): v for k, v in res.signals.items()}
-    return res
-
-
-def run_scenario(name: str, config: Config | None = None, **overrides: Any) -> Result:
-    """Run one scenario and return its :class:`~tora.sim.Result`.
+def run_scenario(
+    name: str,
+    config: Config | Mapping[str, Any] | None = None,
+    law: str | Law | None = None,
+    law_params: Mapping[str, float] | None = None,
+    progress: bool | None = None,
+    **overrides: Any,
+) -> Result:
+    """Run one scenario and return its :class:`~tora.result.Result`.
 
     Parameters
     ----------
     name : str
         A key of :data:`SCENARIOS`.
-    config : Config, optional
+    config : Config or dict, optional
         Base configuration (default: the paper's values).
+    law : str, optional
+        Run this registered law instead of the scenario's own.
+    law_params : dict, optional
+        Values of the law's own parameters (its ``params``), by name.
+    progress : bool, optional
+        Progress bar (default: on a terminal, for runs longer than a few seconds).
     **overrides
         ``[sim]`` keys (``dt=5e-5``), ``x0=(...)``, or table dicts (``plant={...}``).
 
     Raises
     ------
     SimulationError
-        The trajectory diverged or met a singular law; ``.result`` holds it up to then.
+        The trajectory diverged, met a singular law or a non-finite torque; ``.result``
+        holds it up to then.
     ConfigError
-        An override breaks a rule.
+        An override breaks a rule, or the run would exceed the ``[sim]`` limits.
     """
-    sc, cfg, X0, p = prepare(name, config, **overrides)
-    s = cfg.sim
-    out = simulate_batch(X0, p, LAWS[sc.law], s.dt, s.t_final, s.dt_out, threads=1)
-    try:
-        return _rename(result_from_batch(out, 0, _names(sc), _meta(sc, cfg)))
-    except SimulationError as exc:
-        _rename(exc.result)
-        raise
+    pr = prepare(name, config, law, law_params, **overrides)
+    out = simulate_batch(pr.law, pr.X0, pr.p, pr.p_law, pr.config.sim, threads=1, progress=progress)
+    meta = _meta(pr.scenario, pr.law, pr.config, law_params)
+    return decode(out, 0, logged_signals(pr.law), meta)
 
 
 def run_batch(
     name: str,
     x0: Sequence[Sequence[float]] | np.ndarray | None = None,
     configs: Sequence[Config] | None = None,
-    config: Config | None = None,
+    config: Config | Mapping[str, Any] | None = None,
     threads: int | None = None,
+    law: str | Law | None = None,
+    law_params: Mapping[str, float] | None = None,
+    progress: bool | None = None,
     **overrides: Any,
 ) -> list[Result | SimulationError]:
-    """Run a scenario for many initial states and/or configs in one compiled call.
+    """Run a scenario for many initial states and/or configs in one batch.
 
     Returns one entry per trajectory: its :class:`Result`, or the
-    :class:`SimulationError` that stopped it (a Monte Carlo study keeps going).
-    Step, horizon and output interval are those of the first config.
+    :class:`SimulationError` that stopped it (a Monte Carlo study keeps going). Every
+    config must share ``[sim]`` (step, horizon, output and control intervals).
+    Each entry equals :func:`run_scenario` at the same settings, bit for bit.
     """
-    sc, cfg, _, _ = prepare(name, config, **overrides)
-    cfgs = [sc.config(c) for c in configs] if configs is not None else [cfg]
+    pr = prepare(name, config, law, law_params, **overrides)
+    sc, lw = pr.scenario, pr.law
+    if configs is not None:
+        if isinstance(configs, Config | Mapping) or len(configs) == 0:
+            raise ConfigError("configs: must be a non-empty sequence of configs")
+        cfgs = [apply_overrides(sc.config(c), overrides) for c in configs]
+    else:
+        cfgs = [pr.config]
     if x0 is not None:
-        x0 = np.atleast_2d(np.asarray(x0, dtype=float))
+        rows = list(x0) if not isinstance(x0, np.ndarray) or x0.ndim > 1 else [x0]
+        if len(rows) == 0:
+            raise ConfigError("x0: must hold at least one initial state (x1, x2, x3, x4)")
+        rows = [_row(r, f"x0[{i}]") for i, r in enumerate(rows)]
         if len(cfgs) == 1:
-            cfgs = cfgs * len(x0)
-        cfgs = [
-            c.replace(initial=dict(zip(("x1", "x2", "x3", "x4"), map(float, row), strict=True)))
-            for c, row in zip(cfgs, x0, strict=True)
-        ]
-    Ps, X0s = [], []
-    for c in cfgs:
-        p = pack(c, lqr_gain=sc.gain(c) if sc.gain else None)
-        Ps.append(p)
-        X0s.append(initial_state(c, sc, p))
-    s = cfgs[0].sim
-    out = simulate_batch(
-        np.array(X0s), np.array(Ps), LAWS[sc.law], s.dt, s.t_final, s.dt_out, threads=threads
-    )
+            cfgs = cfgs * len(rows)
+        if len(cfgs) != len(rows):
+            raise ConfigError(f"x0 has {len(rows)} rows but configs has {len(cfgs)} entries")
+        cfgs = [c.replace(initial=dict(zip(_STATE, r, strict=True))) for c, r in zip(cfgs, rows)]
+    sim = cfgs[0].sim
+    for i, c in enumerate(cfgs):
+        if c.sim != sim:
+            raise ConfigError(f"configs[{i}]: [sim] differs from configs[0]; a batch shares it")
+    Ps, Ls, X0s = zip(*(_resolve(c, lw, law_params) for c in cfgs), strict=True)
+    if len({len(v) for v in Ls}) != 1:
+        raise ConfigError(f"law {lw.name!r}: its parameter vector changes length across configs")
+    out = simulate_batch(lw, np.array(X0s), np.array(Ps), np.array(Ls), sim, threads, progress)
+    names = logged_signals(lw)
     results: list[Result | SimulationError] = []
     for m, c in enumerate(cfgs):
         try:
-            results.append(_rename(result_from_batch(out, m, _names(sc), _meta(sc, c))))
+            results.append(decode(out, m, names, _meta(sc, lw, c, law_params)))
         except SimulationError as exc:
-            _rename(exc.result)
             results.append(exc)
     return results
 
@@ -272,9 +294,8 @@ register(
 register(
     Scenario(
         "dosmc-separate",
-        "DO-SMC, separate laws (11), (22) on the idealised two-input plant (NOTES item 4)",
+        "DO-SMC, separate laws (11), (22) on the idealised two-input plant (reading 4)",
         "separate",
-        signals=("u_x", "u_theta", *DOSMC_SIGNALS),
         source="Fig. 3(a), (b), (e), (f)",
     )
 )
@@ -283,32 +304,29 @@ register(
         "dosmc-single",
         "DO-SMC, single hierarchical law (27) on the real plant",
         "single",
-        signals=("u", *DOSMC_SIGNALS),
         source="Fig. 3(c), (d), (e), (f)",
     )
 )
-# NOTES.md item 1: the paper's differentiator gains (0.001) are far below Levant's condition.
+# reading 1 of docs/readings.md: the paper's differentiator gains (0.001) are far below Levant's condition.
 # The variants use Levant's (1998) recommendation lambda0 = 1.5 sqrt(L), lambda1 = 1.1 L for
 # |d^2 w_hat/dt^2| <= L, with L = a omega^2 = 0.5 * 2^2 = 2 (the steady harmonic estimate).
 LEVANT_GAINS = {"g0": 1.5 * 2**0.5, "g1": 1.1 * 2.0, "g2": 1.5 * 2**0.5, "g3": 1.1 * 2.0}
 register(
     Scenario(
         "dosmc-separate-levant",
-        "DO-SMC separate laws, differentiator gains meeting Levant's condition (NOTES item 1)",
+        "DO-SMC separate laws, differentiator gains meeting Levant's condition (reading 1)",
         "separate",
-        signals=("u_x", "u_theta", *DOSMC_SIGNALS),
         tables={"differentiator": LEVANT_GAINS},
-        source="NOTES item 1 variant",
+        source="reading 1 variant",
     )
 )
 register(
     Scenario(
         "dosmc-single-levant",
-        "DO-SMC single law (27), differentiator gains meeting Levant's condition (NOTES item 1)",
+        "DO-SMC single law (27), differentiator gains meeting Levant's condition (reading 1)",
         "single",
-        signals=("u", *DOSMC_SIGNALS),
         tables={"differentiator": LEVANT_GAINS},
-        source="NOTES item 1 variant",
+        source="reading 1 variant",
     )
 )
 register(
@@ -316,7 +334,6 @@ register(
         "dosmc-supertwisting",
         "DO-SMC, super-twisting law (31) on the real plant",
         "supertwisting",
-        signals=("u", *DOSMC_SIGNALS, "E"),
         source="Sec. V, eq. (31)",
     )
 )
@@ -325,8 +342,7 @@ register(
         "ux-only",
         "Real one-input plant under u_x (11) alone",
         "ux",
-        signals=("u", *DOSMC_SIGNALS),
-        source="NOTES item 4",
+        source="reading 4",
     )
 )
 register(
@@ -334,17 +350,9 @@ register(
         "utheta-only",
         "Real one-input plant under u_theta (22) alone",
         "utheta",
-        signals=("u", *DOSMC_SIGNALS),
-        source="NOTES item 4",
+        source="reading 4",
     )
 )
-
-
-def _lqr_gain(cfg: Config) -> np.ndarray:
-    """``ct.lqr`` gain of the scenario's own config (late import: python-control is slow)."""
-    from .linear import lqr_gain
-
-    return lqr_gain(cfg)
 
 
 # Baselines of claim P9 (issue 4), same initial state, disturbance and horizon as
@@ -358,8 +366,6 @@ for _dist, _suffix, _words in ((True, "", "with w"), (False, "-nodist", "without
             f"Baseline: LQR on the linearisation (Bryson's rule), {_words}",
             "lqr",
             disturbed=_dist,
-            signals=("u",),
-            gain=_lqr_gain,
             source="issue 4, claim P9",
         )
     )
@@ -373,7 +379,6 @@ for _dist, _suffix, _words in ((True, "", "with w"), (False, "-nodist", "without
                 f"Baseline: {_what}, no observer, {_words}",
                 _law,
                 disturbed=_dist,
-                signals=("u", *DOSMC_SIGNALS),
                 source="issue 4, claim P9",
             )
         )

@@ -1,0 +1,543 @@
+"""The compiled fixed-step integrator, built from a law function.
+
+:func:`kernel` is a factory: given a registered :class:`~tora.registry.Law` it builds the
+closed-loop right-hand side around the law's function (plant (3)/(4), observers (29)/(30),
+differentiators (10)/(23), the law's own states) and the classical RK4 loop that advances
+it, compiles them with numba into one function and caches the binary on disk under a key
+made from the law function (:mod:`tora.jit`). Adding a law changes no shared code.
+
+Sliding-mode laws switch with ``sign``, which makes adaptive solvers crawl: the step is
+fixed (``[sim] dt``). A batch of trajectories (different initial states and parameter
+vectors) is advanced in chunks of steps, in parallel over trajectories on a thread pool
+(the kernel releases the GIL); between chunks control returns to Python, so Ctrl-C stops a
+run within a chunk (about 0.2 s) and a progress bar can be drawn. Chunking does not change
+the arithmetic: a trajectory is bit-for-bit the same whatever the chunks, the batch and
+the thread count.
+
+Control, continuous or sampled (``[sim] control_period``):
+
+* ``control_period = 0``: the controller is part of the ODE and is evaluated at every
+  RK4 stage, as in the paper. Measurement noise, if any, is drawn once per step and held
+  over its four stages.
+* ``control_period = T > 0`` (a multiple of ``dt``): at each sample instant ``t_k = k T``
+  the controller reads the measured state ``y_k = x(t_k) + n_k``, computes the observer
+  output, the differentiator output and the law's torque ``u_k`` from its states
+  ``z_k``, and updates those states by forward Euler,
+  ``z_{k+1} = z_k + T f_c(z_k, y_k)``: the observer (29)/(30), the differentiator
+  (10)/(23) and the law's integrals are discretised the way a microcontroller runs them.
+  The torque is held over ``[t_k, t_k + T)`` (zero-order hold) while RK4 integrates the
+  plant at the step ``dt``.
+
+Performance notes (``benchmarks/bench.py``, ``docs/performance.md``): numba
+reference-counts every array it passes between compiled functions with an atomic
+increment/decrement; in a right-hand side called 800 000 times per 20 s run those atomics
+cost about a third of the run time. The hot loop therefore works on *unowned* aliases of
+its arrays (:func:`_unowned`: same data, no reference count), valid because their owners
+are arguments of the function for its whole duration, and the right-hand side is inlined
+into the loop at numba-IR level.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+import time
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+from numba import types
+from numba.extending import intrinsic
+
+from .jit import cached_kernel, function_key
+from .layout import (
+    BAD_TORQUE,
+    BOUND,
+    C_DWHTH,
+    C_DWHX,
+    C_MODEL,
+    C_WHTH,
+    C_WHX,
+    C_X1,
+    N_CONTROLLER_INPUT,
+    N_CORE,
+    N_CORE_SIGNAL,
+    N_PLANT,
+    NONFINITE,
+    OK,
+    P_BOUND,
+    P_G0,
+    P_G1,
+    P_G2,
+    P_G3,
+    P_MODEL,
+    P_NOISE_SEED,
+    P_NOISE_STD,
+    P_OBSTH,
+    P_OBSX,
+    P_UMAX,
+    S_DTH,
+    S_DX,
+    S_X1,
+    S_X2,
+    S_X3,
+    S_X4,
+    S_ZTH,
+    S_ZX,
+    Y_U,
+    Y_WHTH,
+    Y_WHX,
+    Y_WTH,
+    Y_WX,
+)
+from .noise import gaussian
+from .observer import disturbance, exo_observer_estimate, exo_observer_rhs, levant_rhs
+from .params import ConfigError, Sim
+from .plant import plant_rhs
+from .registry import Law, get_law
+
+__all__ = ["RUNNING", "BatchOutput", "Kernel", "kernel", "simulate_batch"]
+
+RUNNING = -1  # status of a trajectory that has not finished
+_CHUNK_SECONDS = 0.2  # wall time of one round of chunks: Ctrl-C latency, progress rate
+
+# Same settings as tora.jit.njit, plus inlining into the caller at numba-IR level.
+_njit_inline = numba.njit(inline="always", cache=False, fastmath=False, error_model="numpy")
+_njit = numba.njit(cache=False, fastmath=False, error_model="numpy")
+
+
+@intrinsic
+def _unowned(typingctx, arr):
+    """Alias of the array ``arr`` with no owner (NULL meminfo): numba skips its refcounting.
+
+    The alias is valid only while the owner of ``arr`` is alive; use it only inside a
+    function that receives that owner as an argument.
+    """
+    if not isinstance(arr, types.Array):
+        return None
+
+    def codegen(context, builder, sig, args):
+        src = context.make_array(sig.args[0])(context, builder, value=args[0])
+        out = context.make_array(sig.return_type)(context, builder)
+        context.populate_array(
+            out,
+            data=src.data,
+            shape=src.shape,
+            strides=src.strides,
+            itemsize=src.itemsize,
+            meminfo=None,
+        )
+        return out._getvalue()
+
+    return arr(arr), codegen
+
+
+def _full_form(law: Law):
+    """The law's function in the full form ``(t, y, p, X, dX, Y) -> (u_cart, u_rotor, status)``."""
+    fn = law.fn
+    if law.form == "full":
+        return fn
+    if law.form == "simple":
+
+        @_njit_inline
+        def simple(t, y, p, X, dX, Y):
+            u = fn(t, y, p)
+            return u, u, OK
+
+        return simple
+
+    def call(t, y, p):  # the slow path: back to the interpreter for every evaluation
+        return float(fn(t, y, p))
+
+    @_njit
+    def python(t, y, p, X, dX, Y):
+        with numba.objmode(u="float64"):
+            u = call(t, y, p)
+        return u, u, OK
+
+    return python
+
+
+def _build(law: Law):
+    """Compile-ready functions of one law: the right-hand side and the chunked RK4 batch."""
+    law_fn = _full_form(law)
+    n_law = len(law.states)
+    n_state = N_CORE + n_law
+    n_signal = N_CORE_SIGNAL + len(law.signals)
+
+    @_njit_inline
+    def rhs(t, X, w_x, w_th, P, L, nz, dX, Y, y):
+        """The closed loop: ``dX`` and the signals ``Y`` at ``(t, X)`` under the true ``w``.
+
+        ``nz`` is the measurement noise held for this evaluation. Returns
+        ``(status, u_cart, u_rotor)``.
+        """
+        for i in range(n_state):
+            dX[i] = 0.0
+        m1, m2, m3, m4 = X[S_X1] + nz[0], X[S_X2] + nz[1], X[S_X3] + nz[2], X[S_X4] + nz[3]
+        w_hat_x = exo_observer_estimate(X, S_ZX, m1, P, P_OBSX)
+        w_hat_th = exo_observer_estimate(X, S_ZTH, m3, P, P_OBSTH)
+        y[C_X1], y[C_X1 + 1], y[C_X1 + 2], y[C_X1 + 3] = m1, m2, m3, m4
+        y[C_WHX], y[C_WHTH] = w_hat_x, w_hat_th
+        y[C_DWHX], y[C_DWHTH] = X[S_DX + 1], X[S_DTH + 1]
+        for i in range(5):
+            y[C_MODEL + i] = P[P_MODEL + i]
+        u_c, u_r, status = law_fn(t, y, L, X, dX, Y)
+        if status == OK and not (math.isfinite(u_c) and math.isfinite(u_r)):
+            status = BAD_TORQUE
+        u_max = P[P_UMAX]
+        u_c = max(-u_max, min(u_max, u_c))
+        u_r = max(-u_max, min(u_max, u_r))
+        Y[Y_U] = u_c
+        dX[S_X1], dX[S_X2], dX[S_X3], dX[S_X4] = plant_rhs(
+            X[S_X1], X[S_X2], X[S_X3], X[S_X4], u_c, u_r, w_x, w_th, P
+        )
+        exo_observer_rhs(X, S_ZX, m1, m2, P, P_OBSX, dX)
+        exo_observer_rhs(X, S_ZTH, m3, m4, P, P_OBSTH, dX)
+        dX[S_DX], dX[S_DX + 1] = levant_rhs(X[S_DX], X[S_DX + 1], w_hat_x, P[P_G0], P[P_G1])
+        dX[S_DTH], dX[S_DTH + 1] = levant_rhs(X[S_DTH], X[S_DTH + 1], w_hat_th, P[P_G2], P[P_G3])
+        Y[Y_WX], Y[Y_WTH] = w_x, w_th
+        Y[Y_WHX], Y[Y_WHTH] = w_hat_x, w_hat_th
+        return status, u_c, u_r
+
+    @_njit_inline
+    def draw(P, sample, nz, noisy):
+        """Measurement noise of control sample ``sample`` (zeros when the run has none)."""
+        if noisy:
+            seed = np.int64(P[P_NOISE_SEED])
+            for c in range(4):
+                nz[c] = P[P_NOISE_STD + c] * gaussian(seed, sample, c)
+        else:
+            for c in range(4):
+                nz[c] = 0.0
+
+    @_njit_inline
+    def check(X, bound):
+        bad = OK
+        for i in range(n_state):
+            if not math.isfinite(X[i]):
+                bad = NONFINITE
+            elif i < N_PLANT and abs(X[i]) > bound and bad == OK:  # the bound is on the plant
+                bad = BOUND
+        return bad
+
+    @_njit
+    def advance(X_, P_, L_, k0, k1, n_steps, dt, decim, period, noisy,
+                out_X_, out_Y_, hold_, X_stop_, work, ys):  # fmt: skip
+        """Advance one trajectory from step ``k0`` to ``k1`` (exclusive) on unowned aliases.
+
+        ``X_`` is the state at step ``k0`` (updated in place), ``hold_`` the held torques of
+        sampled control. Returns ``(status, k)``: ``(OK, k1)`` when the chunk is done,
+        ``(OK, n_steps)`` at the end of the run, or the stop code and its step.
+        """
+        X = _unowned(X_)
+        P = _unowned(P_)
+        L = _unowned(L_)
+        out_X = _unowned(out_X_)
+        out_Y = _unowned(out_Y_)
+        hold = _unowned(hold_)
+        X_stop = _unowned(X_stop_)
+        Xs = _unowned(work[0])
+        K = _unowned(work[1:5])  # k1..k4
+        nz = _unowned(work[5, :4])
+        Yr = _unowned(ys[0, :n_signal])  # the recorded signals
+        Yscratch = _unowned(ys[1, :n_signal])
+        y = _unowned(ys[2, :N_CONTROLLER_INPUT])
+        bound = P[P_BOUND]
+        for k in range(k0, k1):
+            t = k * dt
+            if period == 0:  # continuous control: the controller is part of the ODE
+                for i in range(n_signal):
+                    Yr[i] = 0.0
+                draw(P, k, nz, noisy)
+                status = OK
+                for s in range(4):
+                    if s == 0:  # k1 at (t, X): also the recorded sample
+                        w_x, w_th = disturbance(t, P)
+                        status, _, _ = rhs(t, X, w_x, w_th, P, L, nz, K[0], Yr, y)
+                        if k % decim == 0:
+                            j = k // decim
+                            out_X[j, :] = X
+                            out_Y[j, :] = Yr
+                        if status != OK:
+                            X_stop[:] = X
+                            return status, k
+                        if k == n_steps:
+                            return OK, n_steps
+                    else:  # k2, k3 at t + dt/2 from k1, k2; k4 at t + dt from k3
+                        c = 1.0 if s == 3 else 0.5
+                        for i in range(n_state):
+                            Xs[i] = X[i] + c * dt * K[s - 1, i]
+                        w_x, w_th = disturbance(t + c * dt, P)
+                        st, _, _ = rhs(t + c * dt, Xs, w_x, w_th, P, L, nz, K[s], Yscratch, y)
+                        status = max(status, st)
+                if status != OK:
+                    X_stop[:] = X
+                    return status, k
+                for i in range(n_state):
+                    X[i] += dt / 6.0 * (K[0, i] + 2.0 * K[1, i] + 2.0 * K[2, i] + K[3, i])
+            else:  # sampled control: controller at the sample instants, torque held
+                w_x, w_th = disturbance(t, P)
+                status = OK
+                if k % period == 0:
+                    for i in range(n_signal):
+                        Yr[i] = 0.0
+                    draw(P, k // period, nz, noisy)
+                    status, hold[0], hold[1] = rhs(t, X, w_x, w_th, P, L, nz, K[0], Yr, y)
+                Yr[Y_WX], Yr[Y_WTH] = w_x, w_th
+                if k % decim == 0:
+                    j = k // decim
+                    out_X[j, :] = X
+                    out_Y[j, :] = Yr
+                if status != OK:
+                    X_stop[:] = X
+                    return status, k
+                if k == n_steps:
+                    return OK, n_steps
+                if k % period == 0:  # z_{k+1} = z_k + T f_c(z_k, y_k)
+                    T = period * dt
+                    for i in range(N_PLANT, n_state):
+                        X[i] += T * K[0, i]
+                for s in range(4):  # RK4 on the plant alone, under the held torque
+                    c = 0.0 if s == 0 else (1.0 if s == 3 else 0.5)
+                    for i in range(N_PLANT):
+                        Xs[i] = X[i] + c * dt * K[s - 1, i] if s > 0 else X[i]
+                    wx, wth = disturbance(t + c * dt, P)
+                    K[s, S_X1], K[s, S_X2], K[s, S_X3], K[s, S_X4] = plant_rhs(
+                        Xs[S_X1], Xs[S_X2], Xs[S_X3], Xs[S_X4], hold[0], hold[1], wx, wth, P
+                    )
+                for i in range(N_PLANT):
+                    X[i] += dt / 6.0 * (K[0, i] + 2.0 * K[1, i] + 2.0 * K[2, i] + K[3, i])
+            bad = check(X, bound)
+            if bad != OK:
+                X_stop[:] = X
+                return bad, k + 1
+        return OK, k1
+
+    def advance_batch(X, P, L, idx, k0, k1, n_steps, dt, decim, period, noisy,
+                      out_X, out_Y, hold, status, k_stop, X_stop):  # fmt: skip
+        """Advance the running trajectories ``idx`` of a batch over steps ``[k0, k1)``."""
+        work = np.zeros((6, n_state))  # n_state >= N_CORE > 4
+        ys = np.zeros((3, max(n_signal, N_CONTROLLER_INPUT)))
+        for m in idx:
+            if status[m] != RUNNING:
+                continue
+            s, k = advance(X[m], P[m], L[m], k0, k1, n_steps, dt, decim, period, noisy,
+                           out_X[m], out_Y[m], hold[m], X_stop[m], work, ys)  # fmt: skip
+            if s != OK:
+                status[m] = s
+                k_stop[m] = k
+            elif k == n_steps:
+                status[m] = OK
+                k_stop[m] = k
+
+    def rhs_python(t, X, w_x, w_th, P, L, nz):
+        """The closed-loop right-hand side as a Python call: ``(dX, Y, status)``."""
+        dX = np.zeros(n_state)
+        Y = np.zeros(n_signal)
+        y = np.zeros(N_CONTROLLER_INPUT)
+        status, _, _ = rhs(t, X, w_x, w_th, P, L, nz, dX, Y, y)
+        return dX, Y, status
+
+    return advance_batch, rhs_python, n_state, n_signal
+
+
+@dataclass
+class Kernel:
+    """The compiled functions of one law (:func:`kernel`)."""
+
+    law: Law
+    batch: numba.core.registry.CPUDispatcher
+    rhs: numba.core.registry.CPUDispatcher
+    n_state: int
+    n_signal: int
+
+    @property
+    def state_names(self) -> tuple[str, ...]:
+        from .layout import CORE_STATES
+
+        return (*CORE_STATES, *self.law.states)
+
+    @property
+    def signal_names(self) -> tuple[str, ...]:
+        from .layout import CORE_SIGNALS
+
+        return (*CORE_SIGNALS, *self.law.signals)
+
+
+_KERNELS: dict[int, Kernel] = {}
+
+
+def kernel(law: Law | str) -> Kernel:
+    """The compiled kernel of ``law``, built on first use and kept for the process.
+
+    The binary is cached on disk under the law function's key (:func:`tora.jit.function_key`),
+    except for plain-Python laws, whose kernel calls back into the interpreter.
+    """
+    law = get_law(law)
+    found = _KERNELS.get(id(law))
+    if found is not None and found.law is law:
+        return found
+    batch_py, rhs_py, n_state, n_signal = _build(law)
+    if law.form == "python":
+        batch = numba.njit(nogil=True, error_model="numpy")(batch_py)
+        rhs = numba.njit(error_model="numpy")(rhs_py)
+    else:
+        key = f"{law.form}:{len(law.states)}:{len(law.signals)}:{function_key(law.fn)}"
+        batch = cached_kernel(batch_py, key)
+        rhs = cached_kernel(rhs_py, key)
+    k = Kernel(law, batch, rhs, n_state, n_signal)
+    _KERNELS[id(law)] = k
+    return k
+
+
+@dataclass
+class BatchOutput:
+    """Raw arrays of a batch run: states ``X`` (N, samples, states), signals ``Y``.
+
+    ``status`` holds a code of :data:`tora.layout.STATUSES` per trajectory and ``k_stop``
+    the step at which it ended (``n_steps`` for a complete run).
+    """
+
+    t: np.ndarray
+    X: np.ndarray
+    Y: np.ndarray
+    status: np.ndarray
+    k_stop: np.ndarray
+    X_stop: np.ndarray
+    dt: float
+    decim: int
+    state_names: tuple[str, ...]
+    signal_names: tuple[str, ...]
+
+
+def check_budget(sim: Sim, n_traj: int, n_state: int, n_signal: int) -> None:
+    """Refuse, before allocating anything, a run beyond ``[sim] max_output_bytes``/``max_steps``."""
+    n_out = sim.n_steps // sim.decimation + 1
+    nbytes = 8.0 * n_traj * n_out * (n_state + n_signal)
+    steps = float(n_traj) * sim.n_steps
+    what = (
+        f"t_final = {sim.t_final:g} s, dt = {sim.dt:g} s, dt_out = {sim.dt_out:g} s"
+        + (f", {n_traj} trajectories" if n_traj > 1 else "")
+    )
+    if nbytes > sim.max_output_bytes:
+        raise ConfigError(
+            f"config: [sim] {what} would record {nbytes / 1e9:.3g} GB of output, over "
+            f"max_output_bytes = {sim.max_output_bytes:g}: raise dt_out or shorten t_final"
+        )
+    if steps > sim.max_steps:
+        raise ConfigError(
+            f"config: [sim] {what} needs {steps:.3g} integration steps, over "
+            f"max_steps = {sim.max_steps:g}: raise dt or shorten t_final"
+        )
+
+
+def _progress(total: int, enabled: bool | None):
+    if enabled is False or (enabled is None and not sys.stderr.isatty()):
+        return None
+    try:
+        from tqdm import tqdm
+    except ImportError:  # pragma: no cover - tqdm is a dependency
+        return None
+    return tqdm(total=total, unit="step", unit_scale=True, leave=False, file=sys.stderr)
+
+
+def simulate_batch(
+    law: Law | str,
+    X0: np.ndarray,
+    P: np.ndarray,
+    L: np.ndarray,
+    sim: Sim,
+    threads: int | None = None,
+    progress: bool | None = None,
+) -> BatchOutput:
+    """Integrate N closed-loop trajectories of ``law`` with RK4 at the fixed step ``[sim] dt``.
+
+    Parameters
+    ----------
+    law : Law or str
+        A registered law.
+    X0 : array (N, n_state)
+        Initial closed-loop states (:func:`tora.bridge.initial_state`).
+    P : array (N, N_PARAM) or (N_PARAM,)
+        Core parameter vectors (:func:`tora.bridge.pack`), one shared or one per trajectory.
+    L : array (N, n) or (n,)
+        The law's parameter vectors.
+    sim : Sim
+        Step, horizon, output interval, control period and the run's limits.
+    threads : int, optional
+        Worker threads (default: all cores); the result does not depend on it.
+    progress : bool, optional
+        Draw a progress bar (default: on a terminal, for runs longer than about 3 s).
+
+    Raises
+    ------
+    ConfigError
+        The run would exceed ``[sim] max_output_bytes`` or ``max_steps``.
+    KeyboardInterrupt
+        Ctrl-C: the run stops at the end of the current chunk (about 0.2 s).
+    """
+    k = kernel(law)
+    X0 = np.array(np.atleast_2d(X0), dtype=float, order="C")
+    n = X0.shape[0]
+    if X0.shape[1] != k.n_state:
+        raise ConfigError(
+            f"X0 has {X0.shape[1]} states per trajectory; law {k.law.name!r} needs {k.n_state}"
+        )
+    P = np.array(np.broadcast_to(np.atleast_2d(P), (n, np.shape(P)[-1])), dtype=float, order="C")
+    L = np.atleast_2d(np.asarray(L, dtype=float))
+    L = np.array(np.broadcast_to(L, (n, L.shape[-1])), dtype=float, order="C")
+    if L.shape[1] == 0:  # numba needs a non-empty row to take a view of
+        L = np.zeros((n, 1))
+    check_budget(sim, n, k.n_state, k.n_signal)
+    n_steps, decim, period = sim.n_steps, sim.decimation, sim.period_steps
+    noisy = bool(np.any(P[:, P_NOISE_STD : P_NOISE_STD + 4] > 0))
+    n_out = n_steps // decim + 1
+    out_X = np.zeros((n, n_out, k.n_state))
+    out_Y = np.zeros((n, n_out, k.n_signal))
+    X = X0.copy()
+    hold = np.zeros((n, 2))
+    status = np.full(n, RUNNING, dtype=np.int64)
+    k_stop = np.zeros(n, dtype=np.int64)
+    X_stop = np.zeros((n, k.n_state))
+    threads = max(1, min(threads or os.cpu_count() or 1, n))
+    n_blocks = min(n, threads * 4)
+    blocks = [np.arange(b, n, n_blocks, dtype=np.int64) for b in range(n_blocks)]
+    args = (n_steps, float(sim.dt), decim, period, noisy, out_X, out_Y, hold, status, k_stop, X_stop)
+
+    def run(idx: np.ndarray, k0: int, k1: int) -> None:
+        k.batch(X, P, L, idx, k0, k1, *args)
+
+    bar = _progress(n_steps + 1, progress)
+    pool = ThreadPoolExecutor(threads) if threads > 1 else None
+    k0, chunk, started = 0, min(n_steps + 1, 2000), time.perf_counter()
+    try:
+        while k0 <= n_steps and np.any(status == RUNNING):
+            k1 = min(n_steps + 1, k0 + chunk)
+            t0 = time.perf_counter()
+            if pool is None:
+                run(blocks[0], k0, k1)
+            else:
+                for f in [pool.submit(run, b, k0, k1) for b in blocks]:
+                    f.result()
+            took = max(time.perf_counter() - t0, 1e-6)
+            if bar is not None:
+                bar.update(k1 - k0)
+            elif progress is None and time.perf_counter() - started > 3.0 and k1 < n_steps:
+                bar = _progress(n_steps + 1, None)
+                if bar is not None:
+                    bar.update(k1)
+            k0 = k1
+            chunk = max(decim, int(chunk * min(4.0, _CHUNK_SECONDS / took)))
+    finally:
+        if pool is not None:
+            pool.shutdown(wait=True, cancel_futures=True)
+        if bar is not None:
+            bar.close()
+    t = np.arange(n_out) * decim * float(sim.dt)
+    return BatchOutput(
+        t, out_X, out_Y, status, k_stop, X_stop, float(sim.dt), decim,
+        k.state_names, k.signal_names,
+    )  # fmt: skip

@@ -1,0 +1,202 @@
+"""A simulated trajectory (:class:`Result`), the error of a run that stopped
+(:class:`SimulationError`), and their files (``.npz``, ``.csv``).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import tempfile
+import zipfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from .params import ConfigError
+
+if TYPE_CHECKING:
+    import control as ct
+
+__all__ = ["UNITS", "Result", "ResultFileError", "SimulationError", "write_atomic"]
+
+# units of the signals a run can log (CSV header, plots)
+UNITS = {
+    "t": "s", "x1": "m", "x2": "m/s", "x3": "rad", "x4": "rad/s", "theta": "rad",
+    "u": "N m", "u_x": "N m", "u_theta": "N m",
+    "w_x": "m/s", "w_theta": "rad/s", "w_hat_x": "m/s", "w_hat_theta": "rad/s",
+    "xi_x": "m/s^2", "xi_theta": "rad/s^2", "d_x0": "m/s", "d_theta0": "rad/s",
+    "z_x1": "m/s", "z_x2": "m/s", "z_theta1": "rad/s", "z_theta2": "rad/s",
+    "int_x1": "m s", "int_x3": "rad s",
+}  # fmt: skip
+
+
+class ResultFileError(ConfigError):
+    """A result file that cannot be read: missing, truncated, corrupt or inconsistent."""
+
+
+def write_atomic(path: str | os.PathLike, write) -> Path:
+    """Call ``write(tmp_path)`` and move the file into place only when it succeeded."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
+    os.close(fd)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return path
+
+
+@dataclass
+class Result:
+    """One simulated trajectory: the time grid and named signals.
+
+    Signals are attributes (``res.x1``) and items (``res["sigma_T"]``). ``meta`` holds the
+    scenario name, the law, the config (as nested dict), the step and, for a run that
+    stopped early, the reason and time.
+    """
+
+    t: np.ndarray
+    signals: dict[str, np.ndarray]
+    meta: dict[str, Any] = field(default_factory=dict)
+
+    def __getattr__(self, name: str) -> np.ndarray:
+        signals = self.__dict__.get("signals", {})
+        if name in signals:
+            return signals[name]
+        raise AttributeError(name)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        if name == "t":
+            return self.t
+        if name == "theta" and "theta" not in self.signals:
+            return self.signals["x3"]
+        return self.signals[name]
+
+    def __contains__(self, name: str) -> bool:
+        return name == "t" or name in self.signals
+
+    @property
+    def names(self) -> list[str]:
+        return ["t", *self.signals]
+
+    @property
+    def theta(self) -> np.ndarray:
+        return self.signals["x3"]
+
+    @property
+    def diverged(self) -> bool:
+        return self.meta.get("status", "ok") != "ok"
+
+    def save(self, path: str | os.PathLike) -> Path:
+        """Write an ``.npz`` (signal names as keys, ``meta`` as JSON) atomically."""
+        meta = np.array(json.dumps(self.meta, sort_keys=True))
+        return write_atomic(
+            path, lambda tmp: np.savez_compressed(tmp, t=self.t, **self.signals, meta=meta)
+        )
+
+    def save_csv(self, path: str | os.PathLike) -> Path:
+        """Write a CSV: a header of signal names with units (``x1 [m]``), one row per sample."""
+        names = self.names
+
+        def write(tmp: str) -> None:
+            with open(tmp, "w", newline="") as fh:
+                w = csv.writer(fh)
+                w.writerow([f"{n} [{UNITS.get(n, '1')}]" for n in names])
+                cols = np.column_stack([self[n] for n in names])
+                for row in cols:
+                    w.writerow([repr(float(v)) for v in row])
+
+        return write_atomic(path, write)
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> Result:
+        """Read a file written by :meth:`save`.
+
+        Raises
+        ------
+        ResultFileError
+            The file is missing, not an ``.npz`` of this format, truncated, or has signals
+            whose length differs from ``t``.
+        """
+        path = Path(path)
+        try:
+            with np.load(path, allow_pickle=False) as data:
+                files = set(data.files)
+                for key in ("t", "meta"):
+                    if key not in files:
+                        raise ResultFileError(f"{path}: not a tora result (no {key!r} array)")
+                meta = json.loads(str(data["meta"]))
+                t = data["t"]
+                signals = {k: data[k] for k in data.files if k not in ("t", "meta")}
+        except ResultFileError:
+            raise
+        except FileNotFoundError:
+            raise ResultFileError(f"{path}: file not found") from None
+        except IsADirectoryError:
+            raise ResultFileError(f"{path}: is a directory, not a result file") from None
+        except (zipfile.BadZipFile, EOFError, OSError, ValueError, KeyError) as exc:
+            raise ResultFileError(
+                f"{path}: not a readable tora result ({type(exc).__name__}: {exc})"
+            ) from None
+        if not isinstance(meta, dict):
+            raise ResultFileError(f"{path}: its meta is not a JSON object")
+        if t.ndim != 1:
+            raise ResultFileError(f"{path}: 't' must be one-dimensional, has shape {t.shape}")
+        for k, v in signals.items():
+            if v.shape != t.shape:
+                raise ResultFileError(
+                    f"{path}: signal {k!r} has shape {v.shape}, 't' has {t.shape}"
+                )
+        return cls(t, signals, meta)
+
+    def to_timeresponse(self) -> ct.TimeResponseData:
+        """The trajectory as a ``ct.TimeResponseData``: outputs ``x1..x4`` and ``u`` (when
+        logged), states every logged closed-loop state, inputs the disturbances."""
+        import control as ct
+
+        outputs = [n for n in ("x1", "x2", "x3", "x4", "u", "u_x", "u_theta") if n in self]
+        inputs = [n for n in ("w_x", "w_theta") if n in self]
+        states = [n for n in self.meta.get("states", []) if n in self]
+        return ct.TimeResponseData(
+            self.t,
+            np.array([self[n] for n in outputs]),
+            np.array([self[n] for n in states]) if states else None,
+            np.array([self[n] for n in inputs]) if inputs else None,
+            output_labels=outputs,
+            state_labels=states or None,
+            input_labels=inputs or None,
+            title=self.meta.get("scenario", ""),
+        )
+
+
+class SimulationError(RuntimeError):
+    """A trajectory stopped: non-finite or out-of-bound state, a singular control law, or a
+    non-finite torque.
+
+    Attributes
+    ----------
+    scenario : str
+    t : float
+        Time (s) at which it stopped.
+    state : dict
+        Plant state at that time.
+    reason : str
+    result : Result
+        The trajectory up to the last recorded sample before the stop.
+    """
+
+    def __init__(self, scenario: str, t: float, state: np.ndarray, reason: str, result: Result):
+        self.scenario = scenario
+        self.t = float(t)
+        self.state = {n: float(v) for n, v in zip(("x1", "x2", "x3", "x4"), state[:4], strict=True)}
+        self.reason = reason
+        self.result = result
+        text = ", ".join(f"{k} = {v:.6g}" for k, v in self.state.items())
+        super().__init__(
+            f"scenario {scenario!r} stopped at t = {self.t:.4f} s: {reason}; state: {text}"
+        )
