@@ -29,9 +29,11 @@ def _report_env(session: nox.Session) -> None:
     """Install the report's dependencies and register the ``tora-report`` kernel in the venv."""
     session.install("-e", ".[report]")
     session.install("--no-deps", MATHJAX)
+    # ipykernel stages the spec in a mkdtemp(suffix="_kernels") it never removes: keep that
+    # inside the session's own temporary folder
     session.run(
         "python", "-m", "ipykernel", "install", "--sys-prefix", "--name", "tora-report",
-        "--display-name", "Python (tora-report)",
+        "--display-name", "Python (tora-report)", env={"TMPDIR": session.create_tmp()},
     )  # fmt: skip
 
 

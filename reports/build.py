@@ -8,9 +8,17 @@ into one page, ``index.html``, whose code cells are folded but can be opened. Ma
 copied beside it, so the folder opens offline. ``metrics.json`` holds the provenance,
 every scenario's metrics and every claim's verdict.
 
-The build happens in a temporary folder that replaces the output folder only when
-everything succeeded: a failing notebook exits non-zero, names the notebook and the
-cell, and leaves the previous report in place.
+The build happens in a temporary folder beside the output folder,
+``.build-tmp-<pid>-<random>/``, that replaces the output folder only when everything
+succeeded: a failing notebook exits non-zero, names the notebook and the cell (in plain
+text), and leaves the previous report in place. Ctrl-C (SIGINT) or SIGTERM stops the kernel,
+removes the temporary folder, prints one line (``build: interrupted``, or ``build:
+terminated``) and exits with 128 + the signal number (130, 143), the previous report in
+place. A build first removes the temporary folders of earlier builds whose process is gone
+(killed with SIGKILL, say). The kernel's spec, the Jupyter runtime files and ``TMPDIR`` of
+the build (the kernel's included) are inside its temporary folder, so nothing is left in the
+system's temporary folder; the empty ``tmp*_kernels`` folders ``python -m ipykernel
+install`` leaves there (ipykernel removes only the kernel folder inside) are removed too.
 
 ``--check-determinism`` builds twice and compares the files, ignoring only the build time.
 """
@@ -18,14 +26,19 @@ cell, and leaves the previous report in place.
 from __future__ import annotations
 
 import argparse
+import asyncio
 import base64
+import contextlib
 import html
 import json
 import os
 import re
 import shutil
+import signal
 import sys
 import tempfile
+import time
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -39,16 +52,147 @@ TIMEOUT = 1200  # s per cell
 PRESERVE = ("bench.json",)  # written into reports/build/ by `nox -s bench`, kept by a rebuild
 
 BUILD_TIME_RE = re.compile(r'(<span class="build-time">)[^<]*(</span>)')
+# ANSI escape sequences (the kernel colours its tracebacks): CSI, OSC, and two-byte ones
+ANSI_RE = re.compile(r"\x1b(?:\[[0-?]*[ -/]*[@-~]|\][^\x07\x1b]*(?:\x07|\x1b\\)?|[@-Z\\-_])")
+STALE_AGE = 3600  # s: a leftover folder of an older build.py (no PID in its name) is stale after
+IPYKERNEL_LEFTOVER_RE = re.compile(r"tmp[a-z0-9_]{8}_kernels")  # tempfile.mkdtemp(suffix=...)
 
 
 class BuildError(RuntimeError):
     """The build failed; the message names the notebook and the cell."""
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM arrived (raised by the handler :func:`main` installs): the build is unwound as
+    for Ctrl-C, which raises :class:`KeyboardInterrupt`."""
+
+    signum = signal.SIGTERM
+
+
+def _raise_terminated(signum: int, frame: Any) -> None:
+    raise Terminated(signum)
+
+
+@contextlib.contextmanager
+def signals_deferred() -> Iterator[None]:
+    """Hold SIGINT and SIGTERM back while the block runs (the report swap, the cleanup): a
+    signal that arrives meanwhile is delivered, and raises, when the block is done."""
+    if not hasattr(signal, "pthread_sigmask"):  # pragma: no cover - not POSIX
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+def plain(text: str) -> str:
+    """``text`` without ANSI escape sequences."""
+    return ANSI_RE.sub("", text)
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # someone else's process
+        return True
+    try:  # a zombie (exited, not reaped yet) is gone too
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except (OSError, IndexError):
+        return True
+
+
+def _work_dir(out: Path, kind: str) -> Path:
+    """A new folder ``.<out>-<kind>-<pid>-<random>`` beside ``out`` (``kind``: tmp, old)."""
+    return Path(tempfile.mkdtemp(prefix=f".{out.name}-{kind}-{os.getpid()}-", dir=out.parent))
+
+
+def remove_stale(out: Path) -> list[Path]:
+    """Remove the temporary folders beside ``out`` left by builds that were killed: those whose
+    process (the PID in the name) is gone, and those without a PID (older build.py) more than
+    :data:`STALE_AGE` seconds old. An ``-old-`` folder still holding the previous report when
+    ``out`` is missing (killed between the two renames of the swap) is renamed back first.
+    Returns the folders removed."""
+    pattern = re.compile(rf"\.{re.escape(out.name)}-(tmp|old)-(?:(\d+)-)?[^/]+")
+    removed = []
+    for p in sorted(out.parent.iterdir()) if out.parent.is_dir() else ():
+        m = pattern.fullmatch(p.name)
+        if not m or not p.is_dir() or p.is_symlink():
+            continue
+        if m[2] is not None:
+            if int(m[2]) == os.getpid() or _pid_alive(int(m[2])):
+                continue
+        elif time.time() - p.stat().st_mtime < STALE_AGE:
+            continue
+        if m[1] == "old" and (p / out.name).is_dir() and not out.exists():
+            os.replace(p / out.name, out)
+        shutil.rmtree(p, ignore_errors=True)
+        removed.append(p)
+    return removed
+
+
+def remove_ipykernel_leftovers(tmpdir: str | None = None) -> list[Path]:
+    """Remove the empty ``tmpXXXXXXXX_kernels`` folders of this user in the temporary folder.
+
+    ``python -m ipykernel install`` (``nox -s report`` registers the kernel so, just before
+    the build) stages the spec in ``tempfile.mkdtemp(suffix="_kernels")/python3`` and removes
+    only ``python3`` (ipykernel 7.4, ``ipykernel.kernelspec.install``). Only empty folders are
+    removed, with ``os.rmdir``; an install that is running is not disturbed (its copy
+    ``os.makedirs`` the folder again if it has just gone)."""
+    root = Path(tmpdir or tempfile.gettempdir())
+    removed = []
+    try:
+        entries = list(root.iterdir())
+    except OSError:
+        return removed
+    for p in entries:
+        if not IPYKERNEL_LEFTOVER_RE.fullmatch(p.name) or p.is_symlink():
+            continue
+        try:
+            if p.stat().st_uid == os.getuid():
+                p.rmdir()  # fails if not empty
+                removed.append(p)
+        except OSError:
+            pass
+    return removed
+
+
+@contextlib.contextmanager
+def scoped_env(env: dict[str, str]) -> Iterator[None]:
+    """Set the environment variables ``env`` (and :data:`tempfile.tempdir` to ``TMPDIR`` if
+    given) while the block runs; restore them after."""
+    saved = {k: os.environ.get(k) for k in env}
+    saved_tempdir = tempfile.tempdir
+    os.environ.update(env)
+    if "TMPDIR" in env:
+        tempfile.tempdir = env["TMPDIR"]
+    try:
+        yield
+    finally:
+        tempfile.tempdir = saved_tempdir
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
 # --- helpers -----------------------------------------------------------------------------
-def notebooks() -> list[Path]:
-    """The analysis notebooks, in file-name order."""
-    return sorted(p for p in ANALYSIS.glob("[0-9][0-9]_*.py") if p.is_file())
+def notebooks(folder: Path | None = None) -> list[Path]:
+    """The analysis notebooks (of ``folder``, default :data:`ANALYSIS`), in file-name order."""
+    folder = ANALYSIS if folder is None else folder
+    return sorted(p for p in folder.glob("[0-9][0-9]_*.py") if p.is_file())
+
+
+def _rel(path: Path) -> str:
+    """``path`` relative to the project if it is inside, else as given."""
+    try:
+        return path.resolve().relative_to(Path(ROOT).resolve()).as_posix()
+    except ValueError:
+        return path.as_posix()
 
 
 def mathjax_source() -> Path:
@@ -68,19 +212,20 @@ def mathjax_source() -> Path:
     raise BuildError(f"report: {MATHJAX_FILE} not found in {MATHJAX_DIST}")
 
 
-def ensure_kernel(name: str) -> None:
-    """Make sure the kernel ``name`` exists; if not, register one for this interpreter in a
-    temporary folder on ``JUPYTER_PATH`` (``nox -s report`` registers it in its venv)."""
+def ensure_kernel(name: str, spec_root: Path) -> dict[str, str]:
+    """Make sure the kernel ``name`` runs this interpreter (``nox -s report`` registers it in
+    its venv). If it does not, write a spec for this interpreter into ``spec_root`` (the
+    build's temporary folder) and return the ``JUPYTER_PATH`` that finds it first; else
+    ``{}``."""
     from jupyter_client.kernelspec import KernelSpecManager, NoSuchKernel
 
     try:
         argv0 = KernelSpecManager().get_kernel_spec(name).argv[0]
         if Path(argv0).resolve() == Path(sys.executable).resolve():
-            return
+            return {}
         print(f"report: kernel {name!r} runs {argv0}, not {sys.executable}: using a temporary one")
     except NoSuchKernel:
         pass
-    spec_root = Path(tempfile.mkdtemp(prefix="tora-kernel-"))
     kdir = spec_root / "kernels" / name
     kdir.mkdir(parents=True)
     spec = {
@@ -89,9 +234,8 @@ def ensure_kernel(name: str) -> None:
         "language": "python",
     }
     (kdir / "kernel.json").write_text(json.dumps(spec))
-    os.environ["JUPYTER_PATH"] = os.pathsep.join(
-        [str(spec_root), *filter(None, [os.environ.get("JUPYTER_PATH")])]
-    )
+    path = os.pathsep.join([str(spec_root), *filter(None, [os.environ.get("JUPYTER_PATH")])])
+    return {"JUPYTER_PATH": path}
 
 
 def strip(nb: Any) -> Any:
@@ -134,6 +278,50 @@ def _first_line(source: str) -> str:
     return next((ln for ln in source.splitlines() if ln.strip()), "")[:80]
 
 
+class _NoSignalsLoop(asyncio.SelectorEventLoop):
+    """An event loop that refuses signal handlers, so nbclient (which catches the RuntimeError)
+    leaves SIGINT and SIGTERM to this script. nbclient's own handlers shut the kernel down,
+    and then its cleanup fails (``assert self.km is not None``, a 60-line traceback, exit 1);
+    removing them also resets SIGTERM to the default (asyncio), undoing :func:`main`'s."""
+
+    def add_signal_handler(self, sig: int, callback: Any, *args: Any) -> None:
+        raise RuntimeError("reports/build.py handles the signals")
+
+    def remove_signal_handler(self, sig: int) -> bool:
+        raise RuntimeError("reports/build.py handles the signals")
+
+
+def _finish(loop: asyncio.AbstractEventLoop) -> None:
+    """Cancel what is still pending on ``loop`` and let it unwind."""
+    for _ in range(10):
+        pending = [t for t in asyncio.all_tasks(loop) if not t.done()]
+        if not pending:
+            return
+        for t in pending:
+            t.cancel()
+        loop.run_until_complete(asyncio.gather(*pending, return_exceptions=True))
+
+
+def run_client(client: Any) -> None:
+    """``client.execute()`` on an event loop of its own. If it is interrupted (Ctrl-C,
+    SIGTERM), the kernel is stopped at once before the exception goes on."""
+    loop = _NoSignalsLoop()
+    try:
+        loop.run_until_complete(client.async_execute())
+    except BaseException:
+        with signals_deferred():
+            client.shutdown_kernel = "immediate"
+            _finish(loop)  # nbclient's own cleanup runs as its task is cancelled
+            km = client.km
+            if km is not None and km.has_kernel:
+                loop.run_until_complete(km.shutdown_kernel(now=True))
+        raise
+    finally:
+        with signals_deferred():
+            _finish(loop)
+            loop.close()
+
+
 def execute(path: Path, kernel: str) -> Any:
     """Read a jupytext ``.py`` and execute it; raise :class:`BuildError` naming the cell."""
     import jupytext
@@ -150,7 +338,7 @@ def execute(path: Path, kernel: str) -> Any:
         resources={"metadata": {"path": str(path.parent)}},
     )
     try:
-        client.execute()
+        run_client(client)
     except (CellExecutionError, CellTimeoutError, DeadKernelError) as exc:
         code_cells = [i for i, c in enumerate(nb.cells) if c.cell_type == "code"]
         failed = next(
@@ -166,17 +354,23 @@ def execute(path: Path, kernel: str) -> Any:
                 (i for i in code_cells if nb.cells[i].get("execution_count") is None),
                 code_cells[-1] if code_cells else 0,
             )
-        rel = path.relative_to(ROOT).as_posix()
-        what = str(exc).strip().splitlines()
-        last = next((ln for ln in reversed(what) if ln.strip()), type(exc).__name__)
+        if isinstance(exc, CellExecutionError) and exc.ename:
+            evalue = next((ln for ln in plain(exc.evalue or "").splitlines() if ln.strip()), "")
+            last = f"{plain(exc.ename)}: {evalue}" if evalue else plain(exc.ename)
+        else:
+            what = plain(str(exc)).strip().splitlines()
+            last = next((ln for ln in reversed(what) if ln.strip()), type(exc).__name__)
+        last = " ".join(last.split())
+        last = last if len(last) <= 300 else last[:297] + "..."
         kind = (
             f"code cell {code_cells.index(failed) + 1} of {len(code_cells)}"
             if failed in code_cells
             else "cell"
         )
+        start = plain(_first_line(nb.cells[failed].source))
         raise BuildError(
-            f"report: notebook {rel} failed in cell {failed + 1} of {len(nb.cells)} ({kind}, "
-            f"starting {_first_line(nb.cells[failed].source)!r}): {last}"
+            f"report: notebook {_rel(path)} failed in cell {failed + 1} of {len(nb.cells)} "
+            f"({kind}, starting {start!r}): {last}"
         ) from exc
     return strip(nb)
 
@@ -348,81 +542,110 @@ def render(nb: Any, tmpl_dir: Path) -> str:
 
 
 # --- the build ---------------------------------------------------------------------------
-def build(out: Path, kernel: str = KERNEL) -> Path:
-    """Build the report into ``out`` (replaced atomically). Returns ``out``."""
-    import nbformat
-
-    from tora.params import Config
-    from tora.provenance import provenance
-
+def _claims_module() -> Any:
     try:
         from tora import claims as claims_mod
     except ImportError as exc:  # the claims module is part of the report's contract
         raise BuildError(f"report: tora.claims cannot be imported: {exc}") from exc
+    return claims_mod
 
-    paths = notebooks()
+
+def claims_record(config: Any) -> tuple[dict[str, Any], dict[str, Any], list[dict[str, Any]]]:
+    """The provenance, every scenario's metrics and every claim's verdict."""
+    from tora.provenance import provenance
+
+    claims_mod = _claims_module()
+    prov = provenance(config)
+    runs = claims_mod.Runs(config)  # each scenario runs once for both
+    return prov, claims_mod.all_metrics(runs=runs), claims_mod.evaluate_claims(runs=runs)
+
+
+def build(out: Path, kernel: str = KERNEL, analysis: Path | None = None) -> Path:
+    """Build the report of the notebooks in ``analysis`` (default :data:`ANALYSIS`) into
+    ``out`` (replaced atomically). Returns ``out``.
+
+    Everything is made in ``.<out>-tmp-<pid>-<random>/`` beside ``out``: ``report/``, which
+    becomes ``out``, and ``work/`` (kernel spec, Jupyter runtime files, ``TMPDIR``, template);
+    the folder is removed in all cases, Ctrl-C and SIGTERM included."""
+    import nbformat
+
+    from tora.params import Config
+
+    _claims_module()  # fail before executing anything
+    paths = notebooks(analysis)
     if not paths:
-        raise BuildError(f"report: no notebooks analysis/[0-9][0-9]_*.py in {ANALYSIS}")
+        where = ANALYSIS if analysis is None else analysis
+        raise BuildError(f"report: no notebooks [0-9][0-9]_*.py in {where}")
     mj = mathjax_source()
-    ensure_kernel(kernel)
-    os.environ.setdefault("PYTHONHASHSEED", "0")
     config = Config()
 
     out = out.resolve()
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}-tmp-", dir=out.parent))
+    remove_stale(out)
+    remove_ipykernel_leftovers()
+    tmp = _work_dir(out, "tmp")
     try:
-        executed = []
-        for path in paths:
-            print(f"report: executing {path.relative_to(ROOT)}", flush=True)
-            executed.append((path, execute(path, kernel)))
+        report, work = tmp / "report", tmp / "work"
+        report.mkdir()
+        (work / "tmp").mkdir(parents=True)
+        env = {
+            "TMPDIR": str(work / "tmp"),  # the kernel's and this process's temporary files
+            "JUPYTER_RUNTIME_DIR": str(work / "runtime"),  # connection files
+            "PYTHONHASHSEED": os.environ.get("PYTHONHASHSEED", "0"),
+        }
+        env |= ensure_kernel(kernel, work / "kernelspec")
+        with scoped_env(env):
+            executed = []
+            for path in paths:
+                print(f"report: executing {_rel(path)}", flush=True)
+                executed.append((path, execute(path, kernel)))
 
-        print("report: claims and metrics", flush=True)
-        prov = provenance(config)
-        runs = claims_mod.Runs(config)  # each scenario runs once for both
-        all_metrics = claims_mod.all_metrics(runs=runs)
-        claims = claims_mod.evaluate_claims(runs=runs)
+            print("report: claims and metrics", flush=True)
+            prov, all_metrics, claims = claims_record(config)
 
-        toc, cells = [], []
-        for path, nb in executed:
-            title = _title(nb, path)
-            anchor = "nb-" + _slug(path.stem)
-            toc.append((anchor, title))
-            start = nbformat.v4.new_markdown_cell("", metadata={"tags": [f"tora-section:{anchor}"]})
-            cells += [start, *nb.cells]  # the empty cell opens the notebook's <section>
-        intro = nbformat.v4.new_markdown_cell(intro_html(prov, claims, toc))
-        for i, cell in enumerate([intro, *cells]):
-            cell["id"] = f"cell-{i:04d}"  # sequential: the executed ids are random
-        book = nbformat.v4.new_notebook(cells=[intro, *cells])
-        book.metadata = {"title": "TORA reproduction report"}
-        page = render(book, tmp / "_template")
-        shutil.rmtree(tmp / "_template")
+            toc, cells = [], []
+            for path, nb in executed:
+                title = _title(nb, path)
+                anchor = "nb-" + _slug(path.stem)
+                toc.append((anchor, title))
+                start = nbformat.v4.new_markdown_cell(
+                    "", metadata={"tags": [f"tora-section:{anchor}"]}
+                )
+                cells += [start, *nb.cells]  # the empty cell opens the notebook's <section>
+            intro = nbformat.v4.new_markdown_cell(intro_html(prov, claims, toc))
+            for i, cell in enumerate([intro, *cells]):
+                cell["id"] = f"cell-{i:04d}"  # sequential: the executed ids are random
+            book = nbformat.v4.new_notebook(cells=[intro, *cells])
+            book.metadata = {"title": "TORA reproduction report"}
+            page = render(book, work / "template")
         page = page.replace("<main>", "<main><section>", 1).replace(
             "</main>", "</section></main>", 1
         )
-        (tmp / "index.html").write_text(page, encoding="utf-8")
-        (tmp / "mathjax").mkdir()
-        shutil.copyfile(mj, tmp / "mathjax" / MATHJAX_FILE)
+        (report / "index.html").write_text(page, encoding="utf-8")
+        (report / "mathjax").mkdir()
+        shutil.copyfile(mj, report / "mathjax" / MATHJAX_FILE)
         record = {"provenance": prov, "metrics": all_metrics, "claims": claims}
-        (tmp / "metrics.json").write_text(
+        (report / "metrics.json").write_text(
             json.dumps(record, indent=2, sort_keys=True, allow_nan=False, default=_json_default)
             + "\n",
             encoding="utf-8",
         )
-        # atomic replace: the old report stays until the new one is complete
-        old = None
         for name in PRESERVE:  # results other tools write into the folder survive a rebuild
-            if (out / name).is_file() and not (tmp / name).exists():
-                shutil.copy2(out / name, tmp / name)
-        if out.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{out.name}-old-", dir=out.parent))
-            os.replace(out, old / out.name)
-        tmp.chmod(0o755)
-        os.replace(tmp, out)
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
+            if (out / name).is_file() and not (report / name).exists():
+                shutil.copy2(out / name, report / name)
+        report.chmod(0o755)
+        # atomic replace: the old report stays until the new one is complete; no signal
+        # between the two renames (a SIGKILL there is repaired by the next build's remove_stale)
+        with signals_deferred():
+            old = None
+            if out.exists():
+                old = _work_dir(out, "old")
+                os.replace(out, old / out.name)
+            os.replace(report, out)
+            if old is not None:
+                shutil.rmtree(old, ignore_errors=True)
     finally:
-        if tmp.exists():
+        with signals_deferred():
             shutil.rmtree(tmp, ignore_errors=True)
     return out
 
@@ -466,10 +689,10 @@ def compare(a: Path, b: Path) -> list[str]:
     return diffs
 
 
-def check_determinism(kernel: str = KERNEL) -> int:
+def check_determinism(kernel: str = KERNEL, analysis: Path | None = None) -> int:
     with tempfile.TemporaryDirectory(prefix="tora-det-") as tmp:
-        first = build(Path(tmp) / "one", kernel)
-        second = build(Path(tmp) / "two", kernel)
+        first = build(Path(tmp) / "one", kernel, analysis)
+        second = build(Path(tmp) / "two", kernel, analysis)
         diffs = compare(first, second)
     if diffs:
         print("report: two builds differ:\n  " + "\n  ".join(diffs), file=sys.stderr)
@@ -483,17 +706,33 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, default=DEFAULT_OUT, help="output folder")
     ap.add_argument("--kernel", default=KERNEL, help="Jupyter kernel name")
     ap.add_argument(
+        "--analysis", type=Path, default=None, help="folder of the notebooks (default: analysis/)"
+    )
+    ap.add_argument(
         "--check-determinism", action="store_true", help="build twice and compare the files"
     )
     args = ap.parse_args(argv)
     try:
+        previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    except ValueError:  # not the main thread
+        previous = None
+    try:
+        where = () if args.analysis is None else (args.analysis,)
         if args.check_determinism:
-            return check_determinism(args.kernel)
-        out = build(args.out, args.kernel)
+            return check_determinism(args.kernel, *where)
+        out = build(args.out, args.kernel, *where)
     except BuildError as exc:
-        print(exc, file=sys.stderr)
+        print(plain(str(exc)), file=sys.stderr)
         print("report: build failed; the previous report (if any) is unchanged", file=sys.stderr)
         return 1
+    except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM (Terminated); cleaned up already
+        signum = getattr(exc, "signum", signal.SIGINT)
+        word = "terminated" if signum == signal.SIGTERM else "interrupted"
+        print(f"build: {word}", file=sys.stderr)
+        return 128 + signum
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
     print(f"report: wrote {out / 'index.html'} and {out / 'metrics.json'}")
     return 0
 

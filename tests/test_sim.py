@@ -98,3 +98,24 @@ def test_cache_key_covers_every_module_with_compiled_code():
         ]
         if compiled:
             assert info.name in COMPILED_MODULES, (info.name, compiled)
+
+
+@pytest.mark.parametrize("period", [0.0, 3e-3])
+def test_chunking_does_not_change_the_trajectory(monkeypatch, period):
+    """Tiny chunks (Ctrl-C granularity) give bit-for-bit the run of large ones."""
+    from tora import kernel
+
+    ref = tora.run_scenario("dosmc-supertwisting", t_final=1.0, control_period=period)
+    monkeypatch.setattr(kernel, "_CHUNK_SECONDS", 1e-7)  # chunks of one output sample
+    small = tora.run_scenario("dosmc-supertwisting", t_final=1.0, control_period=period)
+    for name in ref.names:
+        np.testing.assert_array_equal(small[name], ref[name], err_msg=name)
+
+
+def test_run_is_refused_before_allocating_beyond_the_limits():
+    with pytest.raises(tora.ConfigError, match=r"t_final = 100000 s, dt = 0.0001 s, dt_out = 0.001 s would record 17.6 GB"):
+        tora.run_scenario("dosmc-single", t_final=1e5)
+    with pytest.raises(tora.ConfigError, match=r"needs 2e\+09 integration steps, over max_steps = 1e\+09"):
+        tora.run_scenario("dosmc-single", t_final=2e6, dt_out=1e3, dt=1e-3)
+    with pytest.raises(tora.ConfigError, match="max_steps"):
+        tora.run_scenario("dosmc-single", dt=1e-12, dt_out=1e-3, t_final=1.0)

@@ -27,6 +27,7 @@ __all__ = [
     "Result",
     "SimulationError",
     "closed_loop_nlsys",
+    "disturbance_input",
     "initial_state",
     "load_config",
     "model_terms",
@@ -41,7 +42,11 @@ _SUBMODULES = (
     "layout", "linear", "metrics", "noise", "observer", "params", "plant", "provenance",
     "registry", "result", "scenarios",
 )  # fmt: skip
-_LAZY = {"closed_loop_nlsys": "closedloop", "initial_state": "closedloop"}
+_LAZY = {
+    "closed_loop_nlsys": "closedloop",
+    "disturbance_input": "closedloop",
+    "initial_state": "closedloop",
+}
 
 
 def __getattr__(name: str) -> Any:

@@ -131,10 +131,18 @@ def function_key(fn, _seen: set | None = None) -> str:
 
 
 class _Locator(_CacheLocator):
-    """Every kernel in :data:`CACHE_DIR`; the source stamp is the folder's own hash."""
+    """Every kernel in :data:`CACHE_DIR`, in files of its own key.
+
+    numba names a cache file after the function (qualified name and line) and keeps every
+    compiled variant of it in one index; the kernels of all laws are the same closure, so
+    they would share one index, and two processes compiling different laws at once would
+    overwrite each other's entries and data files (and one would load the other's binary).
+    The file name therefore carries the kernel's key. The source stamp is the folder's
+    own hash.
+    """
 
     def __init__(self, py_func, py_file):
-        self._lineno = py_func.__code__.co_firstlineno
+        self._name = getattr(py_func, "_tora_cache_key", str(py_func.__code__.co_firstlineno))
 
     def ensure_cache_path(self) -> None:
         CACHE_DIR.mkdir(parents=True, exist_ok=True)
@@ -146,7 +154,7 @@ class _Locator(_CacheLocator):
         return CACHE_DIR.name
 
     def get_disambiguator(self) -> str:
-        return str(self._lineno)
+        return self._name
 
     @classmethod
     def from_function(cls, py_func, py_file):
@@ -163,8 +171,9 @@ class KernelCache(FunctionCache):
     _impl_class = _Impl
 
     def __init__(self, py_func, key: str):
-        super().__init__(py_func)
         self.key = key
+        py_func._tora_cache_key = hashlib.sha256(key.encode()).hexdigest()[:20]
+        super().__init__(py_func)
 
     def _index_key(self, sig, codegen):
         # numba's default hashes the closure by pickling it, which includes per-process ids

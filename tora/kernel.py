@@ -229,7 +229,8 @@ def _build(law: Law):
         """Advance one trajectory from step ``k0`` to ``k1`` (exclusive) on unowned aliases.
 
         ``X_`` is the state at step ``k0`` (updated in place), ``hold_`` the held torques of
-        sampled control. Returns ``(status, k)``: ``(OK, k1)`` when the chunk is done,
+        sampled control followed by the signals they were computed with (kept across
+        chunks). Returns ``(status, k)``: ``(OK, k1)`` when the chunk is done,
         ``(OK, n_steps)`` at the end of the run, or the stop code and its step.
         """
         X = _unowned(X_)
@@ -242,7 +243,7 @@ def _build(law: Law):
         Xs = _unowned(work[0])
         K = _unowned(work[1:5])  # k1..k4
         nz = _unowned(work[5, :4])
-        Yr = _unowned(ys[0, :n_signal])  # the recorded signals
+        Yr = _unowned(hold_[2:])  # the recorded signals, held between control samples
         Yscratch = _unowned(ys[1, :n_signal])
         y = _unowned(ys[2, :N_CONTROLLER_INPUT])
         bound = P[P_BOUND]
@@ -314,7 +315,7 @@ def _build(law: Law):
             if bad != OK:
                 X_stop[:] = X
                 return bad, k + 1
-        return OK, k1
+        return RUNNING, k1
 
     def advance_batch(X, P, L, idx, k0, k1, n_steps, dt, decim, period, noisy,
                       out_X, out_Y, hold, status, k_stop, X_stop):  # fmt: skip
@@ -326,11 +327,8 @@ def _build(law: Law):
                 continue
             s, k = advance(X[m], P[m], L[m], k0, k1, n_steps, dt, decim, period, noisy,
                            out_X[m], out_Y[m], hold[m], X_stop[m], work, ys)  # fmt: skip
-            if s != OK:
+            if s != RUNNING:
                 status[m] = s
-                k_stop[m] = k
-            elif k == n_steps:
-                status[m] = OK
                 k_stop[m] = k
 
     def rhs_python(t, X, w_x, w_th, P, L, nz):
@@ -498,12 +496,14 @@ def simulate_batch(
     out_X = np.zeros((n, n_out, k.n_state))
     out_Y = np.zeros((n, n_out, k.n_signal))
     X = X0.copy()
-    hold = np.zeros((n, 2))
+    hold = np.zeros((n, 2 + k.n_signal))
     status = np.full(n, RUNNING, dtype=np.int64)
     k_stop = np.zeros(n, dtype=np.int64)
     X_stop = np.zeros((n, k.n_state))
     threads = max(1, min(threads or os.cpu_count() or 1, n))
-    n_blocks = min(n, threads * 4)
+    # several blocks per thread: a thread takes the next block when it is free, so early
+    # stopping trajectories or a busy core do not leave a thread idle
+    n_blocks = 1 if threads == 1 else min(n, threads * 4)
     blocks = [np.arange(b, n, n_blocks, dtype=np.int64) for b in range(n_blocks)]
     args = (n_steps, float(sim.dt), decim, period, noisy, out_X, out_Y, hold, status, k_stop, X_stop)
 

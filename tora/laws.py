@@ -12,8 +12,6 @@ derivative estimate ``xi`` is the differentiator's second state (reading 1), the
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
-
 import numpy as np
 
 from .jit import njit
@@ -35,7 +33,7 @@ from .layout import (
 )
 from .params import Config, Smc
 from .plant import eq2_terms, plant_vector
-from .registry import LawError, register_law
+from .registry import register_law
 
 __all__ = [
     "DOSMC_PARAMS",
@@ -377,23 +375,14 @@ def ismc_baseline(t, y, p, X, dX, Y):
 
 
 # --- packers: the config tables into the laws' vectors --------------------------------------
-def _no_overrides(name: str, overrides: Mapping[str, float]) -> None:
-    if overrides:
-        raise LawError(
-            f"law {name!r}: takes its parameters from the config tables "
-            f"(e.g. --set smc.G_T=50), not law_params {dict(overrides)!r}"
-        )
-
-
 def _b1_at_rest(cfg: Config) -> tuple[float, float]:
     """``b1, b2`` of the controller's model at ``x = 0``: the scale of the singularity guards."""
     _, b1, _, b2 = eq2_terms(0.0, 0.0, 0.0, 0.0, plant_vector(cfg.controller_model), 0)
     return b1, b2
 
 
-def pack_dosmc(cfg: Config, overrides: Mapping[str, float], name: str = "dosmc") -> np.ndarray:
+def pack_dosmc(cfg: Config) -> np.ndarray:
     """The DO-SMC laws' vector :data:`DOSMC_PARAMS` from ``[smc]``, ``[sim]`` and ``[model]``."""
-    _no_overrides(name, overrides)
     smc, sim = cfg.smc, cfg.sim
     b1, b2 = _b1_at_rest(cfg)
     p = np.zeros(len(DOSMC_PARAMS))
@@ -405,17 +394,15 @@ def pack_dosmc(cfg: Config, overrides: Mapping[str, float], name: str = "dosmc")
     return p
 
 
-def pack_lqr(cfg: Config, overrides: Mapping[str, float]) -> np.ndarray:
+def pack_lqr(cfg: Config) -> np.ndarray:
     """``K`` of :func:`tora.linear.lqr_gain` on the ``[model]``, then ``u_max``."""
-    _no_overrides("lqr", overrides)
     from .linear import lqr_gain  # python-control takes ~2 s to import: only for this law
 
     return np.array([*lqr_gain(cfg.believed()), cfg.sim.u_max])
 
 
-def pack_smc(cfg: Config, overrides: Mapping[str, float], name: str = "smc") -> np.ndarray:
+def pack_smc(cfg: Config) -> np.ndarray:
     """The SMC baselines' vector :data:`SMC_PARAMS` from ``[baselines]``, ``[sim]``, ``[model]``."""
-    _no_overrides(name, overrides)
     b, sim = cfg.baselines, cfg.sim
     b1, _ = _b1_at_rest(cfg)
     values = {
@@ -454,6 +441,6 @@ register_law(
 )  # fmt: skip
 register_law(
     "ismc", ismc_baseline, form="full", states=("int_s",), signals=DOSMC_SIGNALS,
-    pack=lambda cfg, o: pack_smc(cfg, o, "ismc"), init=_ismc_init,
+    pack=pack_smc, init=_ismc_init,
     title="integral SMC baseline",
 )  # fmt: skip

@@ -76,10 +76,13 @@ def linearize(config: Config | None = None, theta: float = 0.0) -> ct.StateSpace
     """``ct.linearize`` of eqs. (3)/(4) about the equilibrium ``x = (0, 0, theta, 0)``, ``u = 0``.
 
     Every rotor angle is an equilibrium with ``u = w = 0`` (no gravity). Inputs are
-    ``u`` (N m), ``w_x`` (m/s), ``w_theta`` (rad/s); outputs the four states.
+    ``u`` (N m), ``w_x`` (m/s), ``w_theta`` (rad/s); states and outputs ``x1..x4`` (m,
+    m/s, rad, rad/s). The names are those of :func:`tora.plant.nlsys` (``copy_names=True``),
+    so ``lin[:, "u"]`` is the torque channel and ``lin["x3", "u"]`` one entry of it.
     """
     sys = nlsys(_cfg(config))
-    return ct.linearize(sys, np.array([0.0, 0.0, theta, 0.0]), np.zeros(3), name="tora_lin")
+    x_eq = np.array([0.0, 0.0, theta, 0.0])
+    return ct.linearize(sys, x_eq, np.zeros(3), copy_names=True, name="tora_lin")
 
 
 def torque_channel(lin: ct.StateSpace) -> tuple[np.ndarray, np.ndarray]:

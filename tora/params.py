@@ -439,18 +439,138 @@ class Config:
 def load_config(path: str | Path | None) -> Config:
     """Read a TOML config file; ``None`` gives the paper's defaults.
 
+    The file must be UTF-8 text; a UTF-8 byte order mark at its start is ignored.
+
     Raises
     ------
     ConfigError
-        On a file that does not parse, an unknown table or key, or a value that breaks its rule.
+        On a file that is missing, unreadable, a directory, binary or not UTF-8, that does
+        not parse, has an unknown table or key, or a value that breaks its rule. The message
+        is one line naming the file and the problem.
     """
     if path is None:
         return Config()
     path = Path(path)
     try:
-        data = tomllib.loads(path.read_text())
+        raw = path.read_bytes()
     except FileNotFoundError:
         raise ConfigError(f"config: file not found: {path}") from None
+    except IsADirectoryError:
+        raise ConfigError(f"config: {path}: is a directory, not a TOML file") from None
+    except OSError as exc:
+        raise ConfigError(f"config: {path}: cannot read: {exc.strerror or exc}") from None
+    if raw.startswith(b"\xef\xbb\xbf"):
+        raw = raw[3:]
+    if b"\x00" in raw:
+        raise ConfigError(f"config: {path}: not a text file (it contains NUL bytes)")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ConfigError(
+            f"config: {path}: not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset {exc.start})"
+        ) from None
+    try:
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"config: {path}: not valid TOML: {exc}") from None
+        raise ConfigError(f"config: {path}: not valid TOML: {_one_line(exc)}") from None
     return Config.from_dict(data)
+
+
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split()) or type(exc).__name__
+
+
+def parse_set(item: str) -> tuple[str, str, Any]:
+    """Split one ``TABLE.KEY=VALUE`` override into ``(table, key, value)``.
+
+    ``VALUE`` is read as a TOML value, so ``0.1``, ``1e-3``, ``inf`` and ``-2`` are numbers.
+    Checks the table and the key exist; the value is checked by the table's rules when the
+    config is built (:func:`apply_sets`).
+
+    Raises
+    ------
+    ConfigError
+        A missing ``=``, a key that is not ``TABLE.KEY``, an unknown table or key, or a
+        value that is not a TOML value.
+    """
+    if not isinstance(item, str) or "=" not in item:
+        raise ConfigError(f"config: --set {item!r}: expected TABLE.KEY=VALUE (e.g. plant.m_e=0.1)")
+    name, _, text = item.partition("=")
+    name, text = name.strip(), text.strip()
+    table, dot, key = name.partition(".")
+    if not dot or not table or not key or "." in key:
+        raise ConfigError(
+            f"config: --set {item!r}: the key {name!r} must be TABLE.KEY "
+            f"(tables: {', '.join(_TABLES)})"
+        )
+    if table not in _TABLES:
+        raise ConfigError(
+            f"config: --set {item!r}: unknown table [{table}] (allowed: {', '.join(_TABLES)})"
+        )
+    keys = [f.name for f in fields(_TABLES[table])]  # type: ignore[arg-type]
+    if key not in keys:
+        raise ConfigError(
+            f"config: --set {item!r}: unknown key {key!r} in [{table}] (allowed: {', '.join(keys)})"
+        )
+    bad = ConfigError(
+        f"config: --set {item!r}: {text!r} is not a TOML value (numbers: 0.1, 1e-3, inf)"
+    )
+    if not text or "\n" in text or "\r" in text:
+        raise bad
+    try:
+        parsed = tomllib.loads(f"v = {text}")
+    except tomllib.TOMLDecodeError:
+        raise bad from None
+    if list(parsed) != ["v"]:
+        raise bad
+    return table, key, parsed["v"]
+
+
+def apply_sets(config: Config, sets: list[str] | tuple[str, ...] | None) -> Config:
+    """``config`` with ``TABLE.KEY=VALUE`` overrides applied (the CLI's ``--set``).
+
+    ``apply_sets(cfg, ["plant.m_e=0.1", "sim.u_max=inf"])``. Values are TOML values and
+    pass the same validation, with the same one-line messages, as a config file; the
+    overrides of one table are applied together (so cross-field rules such as
+    ``1 < s/t < 2`` see them all). A later override of the same key wins.
+
+    Raises
+    ------
+    ConfigError
+        A malformed item (:func:`parse_set`) or a value that breaks its rule.
+    """
+    tables: dict[str, dict[str, Any]] = {}
+    for item in sets or ():
+        table, key, value = parse_set(item)
+        tables.setdefault(table, {})[key] = value
+    return config.replace(**tables) if tables else config
+
+
+def _json_number(value: float) -> float | str:
+    return value if math.isfinite(value) else repr(value)  # inf -> "inf", -inf -> "-inf"
+
+
+def describe_config(config: Config | None = None) -> dict[str, Any]:
+    """Every table and key of ``config`` with its value, unit, rule and doc (``tora config``).
+
+    ``{table: {key: {"value", "unit", "rule", "doc"}}}``, strict JSON: an infinite value
+    (``[sim] u_max = inf``: no limit) is the string ``"inf"``. An unset ``[model]`` is
+    ``None`` (the controller uses ``[plant]``).
+    """
+    config = config if config is not None else Config()
+    out: dict[str, Any] = {}
+    for name, cls in _TABLES.items():
+        table = getattr(config, name)
+        if table is None:
+            out[name] = None
+            continue
+        out[name] = {
+            f.name: {
+                "value": _json_number(getattr(table, f.name)),
+                "unit": f.metadata["unit"],
+                "rule": _RULES[f.metadata["rule"]][1],
+                "doc": f.metadata["doc"],
+            }
+            for f in fields(cls)  # type: ignore[arg-type]
+        }
+    return out

@@ -68,8 +68,8 @@ class Law:
     two_inputs : bool
         The law drives the idealised two-input plant (reading 4): ``u`` is not logged.
     pack : callable, optional
-        ``pack(config, overrides) -> ndarray``: the law's vector from the config tables
-        (built-in laws); default: ``params`` updated with ``overrides``.
+        ``pack(config) -> ndarray``: the law's vector from the config tables (built-in
+        laws); default: ``params`` updated with the run's ``law_params``.
     init : callable, optional
         ``init(config, p, X0) -> ndarray``: initial values of the law's states given the
         core initial state ``X0``; default zeros.
@@ -87,7 +87,7 @@ class Law:
     states: tuple[str, ...] = ()
     signals: tuple[str, ...] = ()
     two_inputs: bool = False
-    pack: Callable[[Config, Mapping[str, float]], np.ndarray] | None = None
+    pack: Callable[[Config], np.ndarray] | None = None
     init: Callable[[Config, np.ndarray, np.ndarray], np.ndarray] | None = None
     smooth: bool = False
     title: str = ""
@@ -96,7 +96,12 @@ class Law:
         """The law's parameter vector ``p`` for ``config`` and ``law_params`` overrides."""
         overrides = dict(overrides or {})
         if self.pack is not None:
-            return np.asarray(self.pack(config, overrides), dtype=float)
+            if overrides:
+                raise LawError(
+                    f"law {self.name!r}: takes its parameters from the config tables "
+                    f"(e.g. --set smc.G_T=50), not law_params {overrides!r}"
+                )
+            return np.asarray(self.pack(config), dtype=float)
         for key, value in overrides.items():
             if key not in self.params:
                 allowed = ", ".join(self.params) or "none"

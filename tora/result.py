@@ -155,22 +155,42 @@ class Result:
         return cls(t, signals, meta)
 
     def to_timeresponse(self) -> ct.TimeResponseData:
-        """The trajectory as a ``ct.TimeResponseData``: outputs ``x1..x4`` and ``u`` (when
-        logged), states every logged closed-loop state, inputs the disturbances."""
+        """The trajectory as a python-control ``ct.TimeResponseData`` with named signals.
+
+        Labelled like :func:`tora.closed_loop_nlsys` of the same scenario, so that the two
+        responses can be compared signal by signal:
+
+        * outputs: ``x1..x4`` (m, m/s, rad, rad/s), ``u`` (N m, when logged),
+          ``w_hat_x`` (m/s), ``w_hat_theta`` (rad/s), then the law's other logged signals
+          (``sigma_T``, ``u_x``, ...);
+        * states: the logged closed-loop states (``meta["states"]``) under the kernel's
+          names (``d_x1``, ``d_theta1`` for the signals ``xi_x``, ``xi_theta``);
+        * inputs: the true disturbances ``w_x`` (m/s), ``w_theta`` (rad/s).
+
+        In python-control 0.10 ``resp.outputs["u"]``, ``resp.states["x1"]`` and
+        ``resp.inputs["w_x"]`` select a signal by name.
+        """
         import control as ct
 
-        outputs = [n for n in ("x1", "x2", "x3", "x4", "u", "u_x", "u_theta") if n in self]
-        inputs = [n for n in ("w_x", "w_theta") if n in self]
-        states = [n for n in self.meta.get("states", []) if n in self]
+        from .layout import ALIASES
+
+        states = [n for n in self.meta.get("states", []) if n in self.signals]
+        inputs = [n for n in ("w_x", "w_theta") if n in self.signals]
+        first = ("x1", "x2", "x3", "x4", "u", "w_hat_x", "w_hat_theta")
+        outputs = [n for n in first if n in self.signals]
+        skip = {*outputs, *states, *inputs}
+        outputs += [n for n in self.signals if n not in skip]
+        scenario = self.meta.get("scenario", "")
         return ct.TimeResponseData(
             self.t,
-            np.array([self[n] for n in outputs]),
-            np.array([self[n] for n in states]) if states else None,
-            np.array([self[n] for n in inputs]) if inputs else None,
+            np.array([self.signals[n] for n in outputs]),
+            np.array([self.signals[n] for n in states]) if states else None,
+            np.array([self.signals[n] for n in inputs]) if inputs else None,
             output_labels=outputs,
-            state_labels=states or None,
+            state_labels=[ALIASES.get(n, n) for n in states] or None,
             input_labels=inputs or None,
-            title=self.meta.get("scenario", ""),
+            title=self.meta.get("title", scenario),
+            sysname=scenario or None,
         )
 
 

@@ -1,0 +1,256 @@
+"""The whole closed loop of a scenario as a python-control system (issue 9).
+
+:func:`closed_loop_nlsys` wraps the compiled closed-loop right-hand side of the simulator
+(:attr:`tora.kernel.Kernel.rhs`: the plant (3)/(4), the observers (29)/(30), the
+differentiators (10)/(23), the law and its own states) in a ``ct.NonlinearIOSystem``. The
+only difference from the simulator is that the true disturbance ``w`` is an *input* of
+the system instead of a function of time: :func:`disturbance_input` gives the scenario's
+``w`` on a time grid with the simulator's own formula (:func:`tora.observer.disturbance`),
+and :func:`initial_state` the matching closed-loop initial state. So
+
+    sys = tora.closed_loop_nlsys("dosmc-single", boundary_layer=0.05)
+    T = np.linspace(0.0, 2.0, 2001)
+    resp = ct.input_output_response(
+        sys, T, tora.closedloop.disturbance_input("dosmc-single", T),
+        tora.initial_state("dosmc-single", boundary_layer=0.05),
+    )
+
+integrates the same equations as ``tora.run_scenario("dosmc-single", t_final=2.0,
+boundary_layer=0.05)``, with python-control's adaptive solver instead of the fixed-step
+RK4. An adaptive solver suits only a loop that is smooth enough: a law with a boundary
+layer (``[sim] boundary_layer > 0``) or the LQR baseline; an exact ``sign`` makes it crawl.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from .bridge import pack
+from .kernel import Kernel, kernel
+from .layout import (
+    BOUND,
+    NONFINITE,
+    OK,
+    P_BOUND,
+    P_NOISE_STD,
+    STATUS_TEXT,
+    Y_U,
+    Y_WHTH,
+    Y_WHX,
+)
+from .observer import disturbance
+from .params import Config, ConfigError
+from .registry import Law
+from .result import Result, SimulationError
+from .scenarios import apply_overrides, prepare, scenario
+
+if TYPE_CHECKING:  # python-control takes ~2 s to import: only where needed
+    import control as ct
+
+__all__ = ["closed_loop_nlsys", "disturbance_input", "initial_state", "output_names"]
+
+_PLANT = ("x1", "x2", "x3", "x4")
+
+
+def output_names(law: Law) -> tuple[str, ...]:
+    """Outputs of the closed loop of ``law``: ``x1..x4``, ``u`` (one-torque laws),
+    ``w_hat_x``, ``w_hat_theta``, then the law's own signals."""
+    u = () if law.two_inputs else ("u",)
+    return (*_PLANT, *u, "w_hat_x", "w_hat_theta", *law.signals)
+
+
+def _output_rows(k: Kernel) -> np.ndarray:
+    """Where each non-state output sits in the kernel's signal vector ``Y``."""
+    sig = {n: i for i, n in enumerate(k.signal_names)}
+    assert sig["u"] == Y_U and sig["w_hat_x"] == Y_WHX and sig["w_hat_theta"] == Y_WHTH
+    return np.array([sig[n] for n in output_names(k.law)[4:]], dtype=np.int64)
+
+
+def closed_loop_nlsys(
+    name: str,
+    config: Config | Mapping[str, Any] | None = None,
+    law: str | Law | None = None,
+    law_params: Mapping[str, float] | None = None,
+    **overrides: Any,
+) -> ct.NonlinearIOSystem:
+    """The closed loop of scenario ``name`` as a python-control ``NonlinearIOSystem``.
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`tora.SCENARIOS`; the python-control system is named after it.
+    config : Config or dict, optional
+        Base configuration (default: the paper's values), as in :func:`tora.run_scenario`.
+    law : str or Law, optional
+        Close the loop with this registered law instead of the scenario's own.
+    law_params : dict, optional
+        Values of the law's own parameters, by name.
+    **overrides
+        ``[sim]`` keys (``boundary_layer=0.05``, ``u_max=...``), ``x0=(...)`` or table
+        dicts (``plant={...}``), as in :func:`tora.run_scenario`. ``dt``, ``t_final`` and
+        ``dt_out`` have no effect here: the time grid is python-control's.
+
+    Returns
+    -------
+    ct.NonlinearIOSystem
+        States: :attr:`tora.kernel.Kernel.state_names`, i.e. ``x1, x2, x3, x4`` (m, m/s,
+        rad, rad/s), the observer states ``z_x1, z_x2`` (m/s), ``z_theta1, z_theta2``
+        (rad/s), the differentiator states ``d_x0, d_x1`` (m/s, m/s^2), ``d_theta0,
+        d_theta1`` (rad/s, rad/s^2), then the law's own states (e.g. ``int_x1`` m s,
+        ``int_x3`` rad s). Inputs: the true disturbances ``w_x`` (m/s) and ``w_theta``
+        (rad/s) of eqs. (3)/(4) (:func:`disturbance_input`). Outputs
+        (:func:`output_names`): ``x1..x4``, the torque ``u`` (N m, after the ``u_max``
+        clip; absent for the two-input ``separate`` law, whose torques are its signals
+        ``u_x``, ``u_theta``), the observer estimates ``w_hat_x`` (m/s), ``w_hat_theta``
+        (rad/s), then the law's signals (e.g. ``sigma_x``, ``sigma_theta``, ``sigma_T``).
+
+    Raises
+    ------
+    ConfigError
+        Sampled control (``[sim] control_period > 0``): the controller is then a
+        discrete-time system and the continuous loop would not be the simulated one.
+    SimulationError
+        Raised *by the update or output function* (hence by ``ct.input_output_response``)
+        when the kernel reports a singular law or a non-finite torque, or the state is
+        non-finite or exceeds ``[sim] state_bound``; the message names the time, and
+        ``.result`` holds that single sample.
+
+    Notes
+    -----
+    The update function calls the kernel's compiled right-hand side, the same function
+    the simulator integrates with RK4 at every stage; the output function calls it too
+    and takes the signals. Measurement noise (``[noise]``) is not modelled: the loop
+    sees the exact state (a warning is issued when the config has noise).
+    """
+    import control as ct
+
+    pr = prepare(name, config, law, law_params, **overrides)
+    if pr.config.sim.control_period > 0:
+        raise ConfigError(
+            f"closed_loop_nlsys({name!r}): [sim] control_period = "
+            f"{pr.config.sim.control_period:g} s makes the controller a sampled system; "
+            "the continuous-time loop needs control_period = 0"
+        )
+    if np.any(pr.p[P_NOISE_STD : P_NOISE_STD + 4] > 0):
+        warnings.warn(
+            f"closed_loop_nlsys({name!r}): [noise] is ignored, the loop measures the exact state",
+            stacklevel=2,
+        )
+    k = kernel(pr.law)
+    P = np.ascontiguousarray(pr.p, dtype=float)
+    L = np.ascontiguousarray(pr.p_law, dtype=float)
+    if L.size == 0:  # numba needs a non-empty vector, as in tora.kernel.simulate_batch
+        L = np.zeros(1)
+    nz = np.zeros(4)
+    rows = _output_rows(k)
+    bound = float(P[P_BOUND])
+    states = k.state_names
+    meta = {"scenario": pr.scenario.name, "law": pr.law.name, "states": list(states)}
+
+    def evaluate(t: float, x: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        X = np.ascontiguousarray(x, dtype=float)
+        status = OK
+        if not np.all(np.isfinite(X)):
+            status = NONFINITE
+        elif np.any(np.abs(X[:4]) > bound):
+            status = BOUND
+        else:
+            dX, Y, status = k.rhs(float(t), X, float(u[0]), float(u[1]), P, L, nz)
+        if status != OK:
+            reason = f"law {pr.law.name!r}: {STATUS_TEXT[int(status)]}"
+            sample = Result(
+                np.array([float(t)]),
+                {n: np.array([v]) for n, v in zip(states, X, strict=True)},
+                {**meta, "status": STATUS_TEXT[int(status)], "stopped_at": float(t)},
+            )
+            raise SimulationError(pr.scenario.name, float(t), X, reason, sample)
+        return dX, Y
+
+    def update(t, x, u, params):
+        return evaluate(t, x, u)[0]
+
+    def output(t, x, u, params):
+        Y = evaluate(t, x, u)[1]
+        return np.concatenate((x[:4], Y[rows]))
+
+    return ct.nlsys(
+        update,
+        output,
+        states=list(states),
+        inputs=["w_x", "w_theta"],
+        outputs=list(output_names(pr.law)),
+        name=name,
+    )
+
+
+def initial_state(
+    name: str,
+    config: Config | Mapping[str, Any] | None = None,
+    law: str | Law | None = None,
+    law_params: Mapping[str, float] | None = None,
+    **overrides: Any,
+) -> np.ndarray:
+    """The closed-loop initial state of scenario ``name``, in the order of the states of
+    :func:`closed_loop_nlsys` (same arguments).
+
+    It is the simulator's: the plant from ``[initial]`` (m, m/s, rad, rad/s), observer
+    states ``z(0) = 0``, differentiators at ``(w_hat(0), 0)``, the law's states from its
+    ``init`` (:func:`tora.bridge.initial_state`); equal to the first sample of
+    :func:`tora.run_scenario` with the same arguments.
+
+    Returns
+    -------
+    ndarray (n_state,)
+    """
+    return prepare(name, config, law, law_params, **overrides).X0.copy()
+
+
+def disturbance_input(
+    name: str,
+    t: np.ndarray,
+    config: Config | Mapping[str, Any] | None = None,
+    **overrides: Any,
+) -> np.ndarray:
+    """The true disturbance of scenario ``name`` on the time grid ``t``: the input of
+    :func:`closed_loop_nlsys` for ``ct.input_output_response``.
+
+    Computed with the simulator's own compiled formula :func:`tora.observer.disturbance`,
+    ``w = a sin(omega t + phase)`` with the scenario's ``[disturbance]`` (zero for the
+    undisturbed scenarios, e.g. ``lqr-nodist``).
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`tora.SCENARIOS`.
+    t : array_like (n,)
+        Times (s).
+    config : Config or dict, optional
+        Base configuration, as in :func:`tora.run_scenario`.
+    **overrides
+        Keyword overrides, as in :func:`tora.run_scenario` (``disturbance={...}``).
+
+    Returns
+    -------
+    ndarray (2, n)
+        Rows ``w_x`` (m/s) and ``w_theta`` (rad/s).
+
+    Notes
+    -----
+    ``ct.input_output_response`` interpolates the input linearly between the points of
+    its time grid; a grid step ``h`` then perturbs ``w`` by up to ``a omega^2 h^2 / 8``
+    (1e-7 m/s at ``h = 1 ms`` with the paper's ``a = 0.5``, ``omega = 2``).
+    """
+    cfg = apply_overrides(scenario(name).config(config), overrides)
+    P = pack(cfg)
+    t = np.asarray(t, dtype=float).reshape(-1)
+    w = np.empty((2, t.size))
+    for i, ti in enumerate(t):
+        if not math.isfinite(ti):
+            raise ConfigError(f"disturbance_input: t[{i}] = {ti!r} is not finite")
+        w[0, i], w[1, i] = disturbance(ti, P)
+    return w
