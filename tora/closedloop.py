@@ -11,7 +11,7 @@ and :func:`initial_state` the matching closed-loop initial state. So
     sys = tora.closed_loop_nlsys("dosmc-single", boundary_layer=0.05)
     T = np.linspace(0.0, 2.0, 2001)
     resp = ct.input_output_response(
-        sys, T, tora.closedloop.disturbance_input("dosmc-single", T),
+        sys, T, tora.disturbance_input("dosmc-single", T),
         tora.initial_state("dosmc-single", boundary_layer=0.05),
     )
 
