@@ -48,7 +48,7 @@ from IPython.display import Markdown, display
 
 import tora
 from tora import linear
-from tora.claims import Runs
+from tora.runs import Runs
 from tora.compare import COLUMNS, DEFAULT_NAMES, comparison_table, p9_verdicts
 
 cfg = tora.Config()

@@ -33,7 +33,7 @@ import numpy as np
 from IPython.display import Markdown, display
 
 import tora
-from tora.claims import Runs
+from tora.runs import Runs
 from tora.compare import COLUMNS, comparison_table
 from tora.metrics import metrics
 from tora.scenarios import SCENARIOS, Scenario, register

@@ -620,7 +620,7 @@ def main(argv: list[str] | None = None) -> int:
         "vs_N_threads2_loglog_slope": slope([r["N"] for r in b2], [r["wall_s"] for r in b2]),
     }
 
-    res["machine"]["threading_layer"] = numba.threading_layer()
+    res["machine"]["threading"] = "concurrent.futures thread pool over nogil kernels"
     # ===================================================================================
     # tables
     say("## One run (20 s, dt = 1e-4 s)")
@@ -795,8 +795,8 @@ def main(argv: list[str] | None = None) -> int:
     # the end value includes this suite's own threads; the start value is the others'
     busy = m["loadavg_start"][0] > 0.5
     say(
-        f"Suite time {res['suite_s']:.0f} s; numba threading layer "
-        f"{res['machine']['threading_layer']}; 1-min load average {m['loadavg_start'][0]:.2f} at "
+        f"Suite time {res['suite_s']:.0f} s; batch threads: "
+        f"{res['machine']['threading']}; 1-min load average {m['loadavg_start'][0]:.2f} at "
         f"start, {res['machine']['loadavg_end'][0]:.2f} at end (including this suite's threads)"
         + (
             "; other processes were using the cores: wall-clock rows may be pessimistic."

@@ -40,7 +40,7 @@ __all__ = [
 _SUBMODULES = (
     "bridge", "claims", "cli", "closedloop", "compare", "figures", "jit", "kernel", "laws",
     "layout", "linear", "metrics", "noise", "observer", "params", "plant", "provenance",
-    "registry", "result", "scenarios",
+    "registry", "result", "runs", "scenarios", "verdicts",
 )  # fmt: skip
 _LAZY = {
     "closed_loop_nlsys": "closedloop",

@@ -15,11 +15,13 @@ from typing import Any
 
 import numpy as np
 
-from .metrics import diverged_metrics, residual, settling_time
-from .metrics import metrics as scenario_metrics
+from .compare import p9_verdicts
+from .metrics import residual, settling_time
 from .params import Config
-from .scenarios import SCENARIOS, run_batch, run_scenario
 from .result import Result, SimulationError
+from .runs import Runs
+from .scenarios import SCENARIOS, run_batch
+from .verdicts import CLAIMS_FILE, NOT, PARTLY, REPRODUCED, VERDICTS, load_claims, verdict_of
 
 __all__ = [
     "CLAIMS_FILE",
@@ -31,24 +33,6 @@ __all__ = [
     "tolerance_class",
     "within",
 ]
-
-CLAIMS_FILE = Path(__file__).with_name("claims.toml")
-REPRODUCED = "reproduced"
-PARTLY = "partly reproduced"
-NOT = "not reproduced"
-NOT_YET = "not measured yet"
-VERDICTS = (REPRODUCED, PARTLY, NOT, NOT_YET)
-
-
-def load_claims(path: Path = CLAIMS_FILE) -> tuple[list[dict[str, Any]], dict[str, dict]]:
-    """The claims (in file order) and the metric tolerances of ``claims.toml``."""
-    data = tomllib.loads(Path(path).read_text())
-    claims = data["claim"]
-    for c in claims:
-        if c["expected"] not in VERDICTS:
-            raise ValueError(f"claims.toml {c['id']}: expected {c['expected']!r} not in {VERDICTS}")
-    return claims, data["tolerances"]
-
 
 # Metric key prefix -> entry of [tolerances]; the first matching prefix wins.
 _TOLERANCE_OF = (
@@ -73,38 +57,6 @@ def within(a: float | None, b: float | None, tol: dict[str, float]) -> bool:
     if a is None or b is None:
         return a is None and b is None
     return abs(a - b) <= tol.get("atol", 0.0) + tol.get("rtol", 0.0) * abs(b)
-
-
-class Runs:
-    """Scenario results computed once per evaluation and shared by all claims."""
-
-    def __init__(self, config: Config | None = None):
-        self.config = config
-        self._cache: dict[str, Result | SimulationError] = {}
-        self._metrics: dict[str, dict[str, Any]] = {}
-
-    def get(self, name: str) -> Result | SimulationError:
-        if name not in self._cache:
-            try:
-                self._cache[name] = run_scenario(name, self.config)
-            except SimulationError as exc:
-                self._cache[name] = exc
-        return self._cache[name]
-
-    def result(self, name: str) -> Result:
-        res = self.get(name)
-        if isinstance(res, SimulationError):
-            raise res
-        return res
-
-    def metrics(self, name: str) -> dict[str, Any]:
-        """The run's metrics (computed once; do not modify the dict)."""
-        if name not in self._metrics:
-            res = self.get(name)
-            self._metrics[name] = (
-                diverged_metrics(res) if isinstance(res, SimulationError) else scenario_metrics(res)
-            )
-        return self._metrics[name]
 
 
 def signal(res: Result, name: str) -> np.ndarray:
@@ -141,7 +93,7 @@ def settles_within(claim: dict, runs: Runs):
     times = {s: settling_time(res.t, signal(res, s)) for s in claim["signals"]}
     ok = [t is not None and t <= limit for t in times.values()]
     text = ", ".join(f"{s} settles at {_fmt(t, ' s')}" for s, t in times.items())
-    verdict = REPRODUCED if all(ok) else (PARTLY if any(ok) else NOT)
+    verdict = verdict_of(sum(ok), len(ok))
     return times, verdict, f"{text} (limit {claim['paper_value']} s + {claim['tolerance']} s)"
 
 
@@ -156,7 +108,7 @@ def to_zero(claim: dict, runs: Runs):
             measured[f"{name}:{s}"] = rel
             ok.append(rel <= claim["band"] + claim["tolerance"])
             parts.append(f"{s} ({name}) residual {rel:.2e} x |s(0)|")
-    verdict = REPRODUCED if all(ok) else (PARTLY if any(ok) else NOT)
+    verdict = verdict_of(sum(ok), len(ok))
     return measured, verdict, "; ".join(parts) + f" (band {claim['band']})"
 
 
@@ -173,18 +125,16 @@ def small_residual(claim: dict, runs: Runs):
     stable = all(v < 1 for v in measured.values())
     small = all(v <= claim["band"] + claim["tolerance"] for v in measured.values())
     text = ", ".join(f"{s} residual {100 * v:.1f} % of |{s}(0)|" for s, v in measured.items())
-    if stable and small:
-        return measured, REPRODUCED, f"stable; {text}"
-    if stable:
-        return (
-            measured,
-            PARTLY,
-            (
-                f"stable and bounded, but {text}: a residual oscillation larger than the "
-                f"{100 * claim['band']:.0f} % band at the end of the horizon"
-            ),
+    small = small and stable
+    if small:
+        text = f"stable; {text}"
+    elif stable:
+        text = (
+            f"stable and bounded, but {text}: a residual oscillation larger than the "
+            f"{100 * claim['band']:.0f} % band at the end of the horizon"
         )
-    return measured, NOT, text
+    # stable and small; stable only; neither
+    return measured, verdict_of(int(stable) + int(small), 2), text
 
 
 def same_convergence(claim: dict, runs: Runs):
@@ -202,8 +152,8 @@ def same_convergence(claim: dict, runs: Runs):
         for s in claim["signals"]
     )
     text = ", ".join(f"{k} settles at {_fmt(v, ' s')}" for k, v in measured.items())
-    verdict = REPRODUCED if same else (PARTLY if converged else NOT)
-    return measured, verdict, text
+    # "same" implies "converged": both, converged only, or neither
+    return measured, verdict_of(int(converged) + int(same), 2), text
 
 
 def _random_initial_states(claim: dict) -> np.ndarray:
@@ -251,9 +201,7 @@ def initial_conditions(claim: dict, runs: Runs):
         f"of the single law end within {100 * claim['tolerance']:.0f} % of the nominal residual "
         f"(worst spread {worst:.2g} x nominal residual)"
     )
-    if sep_ok == n and single_ok == n:
-        return measured, REPRODUCED, text
-    return measured, (PARTLY if sep_ok + single_ok > 0 else NOT), text
+    return measured, verdict_of(sep_ok + single_ok, 2 * n), text
 
 
 def chattering_reduced(claim: dict, runs: Runs):
@@ -277,27 +225,20 @@ def chattering_reduced(claim: dict, runs: Runs):
         f"(ratio {ratio:.3g}); residual x1 {st['residual_x1']:.3g} vs {ref['residual_x1']:.3g} m, "
         f"theta {st['residual_theta']:.3g} vs {ref['residual_theta']:.3g} rad"
     )
-    if ratio < claim["band"] and not worse:
-        return measured, REPRODUCED, text
-    if ratio < claim["band"]:
-        return measured, PARTLY, text + f"; worse: {', '.join(worse)}"
-    return measured, NOT, text
+    reduced = ratio < claim["band"]
+    if reduced and worse:
+        text += f"; worse: {', '.join(worse)}"
+    # reduced and no worse residual; reduced only; not reduced
+    return measured, verdict_of(int(reduced) + int(reduced and not worse), 2), text
 
 
 def baselines(claim: dict, runs: Runs):
     """P9: delegated to :func:`tora.compare.p9_verdicts` (the baselines of issue 4)."""
-    try:
-        from .compare import p9_verdicts
-    except ImportError:
-        return None, NOT_YET, "the baselines are measured by tora.compare (issue 4)"
     parts = p9_verdicts(runs=runs)
     verdicts = [p["verdict"] for p in parts]
-    if all(v == REPRODUCED for v in verdicts):
-        verdict = REPRODUCED
-    elif all(v == NOT for v in verdicts):
-        verdict = NOT
-    else:
-        verdict = PARTLY
+    # a sub-claim partly reproduced counts as half: all reproduced, none reproduced, or partly
+    n_ok = sum(v == REPRODUCED for v in verdicts) + 0.5 * sum(v == PARTLY for v in verdicts)
+    verdict = verdict_of(n_ok, len(verdicts))
     text = "; ".join(f"{p['claim']}: {p['verdict']} ({p['reason']})" for p in parts)
     return parts, verdict, text
 

@@ -10,10 +10,11 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-from .claims import NOT, PARTLY, REPRODUCED, Runs, load_claims
 from .params import Config
-from .scenarios import scenario
 from .result import SimulationError
+from .runs import Runs
+from .scenarios import scenario
+from .verdicts import NOT, PARTLY, load_claims, verdict_of
 
 __all__ = [
     "COLUMNS",
@@ -68,7 +69,7 @@ def comparison_table(
     values of :data:`COLUMNS` (settling times ``None``: not within the 2 % band at the end
     of the horizon). ``excursion_*`` is :func:`excursion` of the peak. A run that stops
     early is a row with ``diverged = True``, ``diverged_at`` (s) and ``reason``, the
-    metric columns ``None``. ``runs`` (a :class:`tora.claims.Runs` on ``config``) shares
+    metric columns ``None``. ``runs`` (a :class:`tora.runs.Runs` on ``config``) shares
     scenario results with other tables of the same evaluation.
     """
     runs = runs or Runs(config)
@@ -131,10 +132,6 @@ def _ts(value: float | None) -> str:
 def _late(ts: float | None, by: float) -> bool:
     """Settling time later than ``by`` (``None``: never settled, counts as late)."""
     return ts is None or ts > by
-
-
-def _verdict(n_ok: int, n: int) -> str:
-    return REPRODUCED if n_ok == n else (PARTLY if n_ok > 0 else NOT)
 
 
 def p9_verdicts(config: Config | None = None, runs: Runs | None = None) -> list[dict[str, Any]]:
@@ -204,7 +201,7 @@ def p9_verdicts(config: Config | None = None, runs: Runs | None = None) -> list[
                 **{f"smc_settling_{s}": smc[f"settling_time_{s}"] for s in states},
                 **{f"smc_nodist_settling_{s}": nod[f"settling_time_{s}"] for s in states},
             },
-            "verdict": _verdict(sum(fails.values()), 2),
+            "verdict": verdict_of(sum(fails.values()), 2),
             "reason": "; ".join(
                 f"{s}: residual {smc[f'residual_{s}']:.3g} with w (band {band[s]:.3g}), "
                 f"{nod[f'residual_{s}']:.3g} without, x{ratio[s]:.3g}; settles "
@@ -232,7 +229,7 @@ def p9_verdicts(config: Config | None = None, runs: Runs | None = None) -> list[
                 **{f"ismc_settling_{s}": ismc[f"settling_time_{s}"] for s in states},
                 **{f"ismc_excursion_{s}": ismc[f"excursion_{s}"] for s in states},
             },
-            "verdict": _verdict(int(i_slow) + int(i_over), 2),
+            "verdict": verdict_of(int(i_slow) + int(i_over), 2),
             "reason": f"slow: {i_slow} (settling x1 {_ts(ismc['settling_time_x1'])}, "
             f"theta {_ts(ismc['settling_time_theta'])}); overshoot: {i_over} "
             f"(excursion x1 {ismc['excursion_x1']:.2f}, theta {ismc['excursion_theta']:.2f})",
@@ -248,7 +245,7 @@ def p9_verdicts(config: Config | None = None, runs: Runs | None = None) -> list[
     }
     better = [s for s in states if gain[s] >= P9_MATERIAL]
     n_ok = int(inside) + int(fixes_ismc)
-    verdict = _verdict(n_ok, 2) if n_ok or not better else PARTLY
+    verdict = verdict_of(n_ok, 2) if n_ok or not better else PARTLY
     out.append(
         {
             "claim": "P9.3",

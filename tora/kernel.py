@@ -61,6 +61,8 @@ from .layout import (
     C_WHTH,
     C_WHX,
     C_X1,
+    CORE_SIGNALS,
+    CORE_STATES,
     N_CONTROLLER_INPUT,
     N_CORE,
     N_CORE_SIGNAL,
@@ -354,14 +356,12 @@ class Kernel:
 
     @property
     def state_names(self) -> tuple[str, ...]:
-        from .layout import CORE_STATES
-
+        """The closed-loop state: the core (:data:`tora.layout.CORE_STATES`), then the law's."""
         return (*CORE_STATES, *self.law.states)
 
     @property
     def signal_names(self) -> tuple[str, ...]:
-        from .layout import CORE_SIGNALS
-
+        """The recorded signals: the core, then the law's."""
         return (*CORE_SIGNALS, *self.law.signals)
 
 

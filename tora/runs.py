@@ -1,0 +1,53 @@
+"""Scenario results computed once per evaluation and shared by the tables that use them."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from .metrics import diverged_metrics
+from .metrics import metrics as scenario_metrics
+from .params import Config
+from .result import Result, SimulationError
+from .scenarios import run_scenario
+
+__all__ = ["Runs"]
+
+
+class Runs:
+    """Scenario results computed once per evaluation and shared by all claims and tables.
+
+    Parameters
+    ----------
+    config : Config, optional
+        The base configuration of every run (default: the paper's).
+    """
+
+    def __init__(self, config: Config | None = None):
+        self.config = config
+        self._cache: dict[str, Result | SimulationError] = {}
+        self._metrics: dict[str, dict[str, Any]] = {}
+
+    def get(self, name: str) -> Result | SimulationError:
+        """The run of scenario ``name``, or the :class:`SimulationError` that stopped it."""
+        if name not in self._cache:
+            try:
+                self._cache[name] = run_scenario(name, self.config)
+            except SimulationError as exc:
+                self._cache[name] = exc
+        return self._cache[name]
+
+    def result(self, name: str) -> Result:
+        """The run of scenario ``name``; raises its :class:`SimulationError` if it stopped."""
+        res = self.get(name)
+        if isinstance(res, SimulationError):
+            raise res
+        return res
+
+    def metrics(self, name: str) -> dict[str, Any]:
+        """The run's metrics (computed once; do not modify the dict)."""
+        if name not in self._metrics:
+            res = self.get(name)
+            self._metrics[name] = (
+                diverged_metrics(res) if isinstance(res, SimulationError) else scenario_metrics(res)
+            )
+        return self._metrics[name]
