@@ -48,8 +48,8 @@ from IPython.display import Markdown, display
 
 import tora
 from tora import linear
-from tora.runs import Runs
 from tora.compare import COLUMNS, DEFAULT_NAMES, comparison_table, p9_verdicts
+from tora.runs import Runs
 
 cfg = tora.Config()
 shared = Runs(cfg)  # every scenario runs once for the table, the plots and P9

@@ -25,7 +25,6 @@
 #    discuss.
 
 # %%
-import math
 
 import matplotlib.pyplot as plt
 import numba
@@ -33,9 +32,9 @@ import numpy as np
 from IPython.display import Markdown, display
 
 import tora
-from tora.runs import Runs
 from tora.compare import COLUMNS, comparison_table
 from tora.metrics import metrics
+from tora.runs import Runs
 from tora.scenarios import SCENARIOS, Scenario, register
 
 plt.rcParams["figure.dpi"] = 80

@@ -222,7 +222,9 @@ def user_law_ratio(reps: int, t_final: float) -> dict[str, Any]:
     run_tora(user, t_final=t_final)
     t_builtin, _ = best_time(lambda: run_tora(builtin, t_final=t_final), reps)
     t_user, _ = best_time(lambda: run_tora(user, t_final=t_final), reps)
-    same = bool(np.array_equal(run_tora(builtin, t_final=t_final).X, run_tora(user, t_final=t_final).X))
+    same = bool(
+        np.array_equal(run_tora(builtin, t_final=t_final).X, run_tora(user, t_final=t_final).X)
+    )
     tora.register_law("bench-user-lqr-py", user_lqr.py_func, dict(user.law.params), replace=True)
     py = prepare("lqr-nodist", law="bench-user-lqr-py", t_final=1.0)
     run_tora(py, t_final=0.01)
@@ -583,9 +585,7 @@ def main(argv: list[str] | None = None) -> int:
     for n in Ns:
         for threads in (1, 2):
             t0, c0 = time.perf_counter(), time.process_time()
-            out = run_tora(
-                pr, X0s_all[:n], t_final=t_batch, dt_out=BATCH_DT_OUT, threads=threads
-            )
+            out = run_tora(pr, X0s_all[:n], t_final=t_batch, dt_out=BATCH_DT_OUT, threads=threads)
             wall, cpu = time.perf_counter() - t0, time.process_time() - c0
             batch_rows.append(
                 {

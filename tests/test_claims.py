@@ -4,8 +4,8 @@ import pytest
 
 import tora
 from tora.claims import Runs, evaluate_claims, load_claims, tolerance_class, within
-from tora.verdicts import VERDICTS
 from tora.metrics import metrics
+from tora.verdicts import VERDICTS
 
 
 @pytest.fixture(scope="module")

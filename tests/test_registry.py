@@ -72,7 +72,7 @@ def test_law_params_default_and_order(law):
     assert list(law.params) == ["kp", "kd", "kc"]
     np.testing.assert_array_equal(law.vector(tora.Config()), [0.3, 0.05, 0.0])
     np.testing.assert_array_equal(law.vector(tora.Config(), {"kc": 2}), [0.3, 0.05, 2.0])
-    with pytest.raises(tora.LawError, match="'test-pd'.*unknown parameter 'kx'"):
+    with pytest.raises(tora.LawError, match=r"'test-pd'.*unknown parameter 'kx'"):
         law.vector(tora.Config(), {"kx": 1.0})
 
 
@@ -139,7 +139,9 @@ def test_duplicate_name_is_refused(law):
 def test_nan_torque_stops_with_time_and_state():
     tora.register_law("test-nan", nan_after_half_second, replace=True)
     try:
-        with pytest.raises(tora.SimulationError, match="law 'test-nan'.*non-finite torque") as info:
+        with pytest.raises(
+            tora.SimulationError, match=r"law 'test-nan'.*non-finite torque"
+        ) as info:
             tora.run_scenario("lqr-nodist", law="test-nan", t_final=1.0)
         assert 0.5 - 1e-12 <= info.value.t <= 0.5 + 1e-4  # the step whose stages saw t > 0.5
         assert set(info.value.state) == {"x1", "x2", "x3", "x4"}
@@ -154,7 +156,7 @@ def test_unknown_law_is_a_config_error():
 
 
 def test_builtin_laws_take_parameters_from_the_tables():
-    with pytest.raises(tora.LawError, match="'single'.*config tables"):
+    with pytest.raises(tora.LawError, match=r"'single'.*config tables"):
         tora.run_scenario("dosmc-single", law_params={"G_T": 1.0}, t_final=0.01)
 
 
@@ -164,3 +166,24 @@ def test_every_scenario_runs_through_the_registry():
         assert sc.law in tora.LAWS
     assert {"none", "separate", "single", "supertwisting", "lqr", "smc", "ismc"} <= set(tora.LAWS)
     assert numba  # the compiled user laws above are plain numba.njit functions
+
+
+def test_readme_example_runs():
+    """The README's complete example of the law contract runs as written."""
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    start = text.index("### Your own control law")
+    block = text[
+        text.index("```python", start) + len("```python") : text.index(
+            "```", text.index("```python", start) + 9
+        )
+    ]
+    try:
+        namespace: dict = {}
+        exec(compile(block, "README.md", "exec"), namespace)
+        res, runs = namespace["res"], namespace["runs"]
+        assert res.meta["law"] == "pd-theta" and res.meta["law_params"] == {"kc": 0.05}
+        assert len(runs) == 2 and all(isinstance(r, tora.Result) for r in runs)
+    finally:
+        tora.unregister_law("pd-theta")

@@ -113,9 +113,14 @@ def test_chunking_does_not_change_the_trajectory(monkeypatch, period):
 
 
 def test_run_is_refused_before_allocating_beyond_the_limits():
-    with pytest.raises(tora.ConfigError, match=r"t_final = 100000 s, dt = 0.0001 s, dt_out = 0.001 s would record 17.6 GB"):
+    with pytest.raises(
+        tora.ConfigError,
+        match=r"t_final = 100000 s, dt = 0.0001 s, dt_out = 0.001 s would record 17.6 GB",
+    ):
         tora.run_scenario("dosmc-single", t_final=1e5)
-    with pytest.raises(tora.ConfigError, match=r"needs 2e\+09 integration steps, over max_steps = 1e\+09"):
+    with pytest.raises(
+        tora.ConfigError, match=r"needs 2e\+09 integration steps, over max_steps = 1e\+09"
+    ):
         tora.run_scenario("dosmc-single", t_final=2e6, dt_out=1e3, dt=1e-3)
     with pytest.raises(tora.ConfigError, match="max_steps"):
         tora.run_scenario("dosmc-single", dt=1e-12, dt_out=1e-3, t_final=1.0)

@@ -8,9 +8,7 @@ value and a verdict. The tests and the report both read from here.
 from __future__ import annotations
 
 import math
-import tomllib
 from collections.abc import Callable
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -21,7 +19,7 @@ from .params import Config
 from .result import Result, SimulationError
 from .runs import Runs
 from .scenarios import SCENARIOS, run_batch
-from .verdicts import CLAIMS_FILE, NOT, PARTLY, REPRODUCED, VERDICTS, load_claims, verdict_of
+from .verdicts import CLAIMS_FILE, NOT, PARTLY, REPRODUCED, load_claims, verdict_of
 
 __all__ = [
     "CLAIMS_FILE",

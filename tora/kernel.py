@@ -416,9 +416,8 @@ def check_budget(sim: Sim, n_traj: int, n_state: int, n_signal: int) -> None:
     n_out = sim.n_steps // sim.decimation + 1
     nbytes = 8.0 * n_traj * n_out * (n_state + n_signal)
     steps = float(n_traj) * sim.n_steps
-    what = (
-        f"t_final = {sim.t_final:g} s, dt = {sim.dt:g} s, dt_out = {sim.dt_out:g} s"
-        + (f", {n_traj} trajectories" if n_traj > 1 else "")
+    what = f"t_final = {sim.t_final:g} s, dt = {sim.dt:g} s, dt_out = {sim.dt_out:g} s" + (
+        f", {n_traj} trajectories" if n_traj > 1 else ""
     )
     if nbytes > sim.max_output_bytes:
         raise ConfigError(
@@ -505,7 +504,19 @@ def simulate_batch(
     # stopping trajectories or a busy core do not leave a thread idle
     n_blocks = 1 if threads == 1 else min(n, threads * 4)
     blocks = [np.arange(b, n, n_blocks, dtype=np.int64) for b in range(n_blocks)]
-    args = (n_steps, float(sim.dt), decim, period, noisy, out_X, out_Y, hold, status, k_stop, X_stop)
+    args = (
+        n_steps,
+        float(sim.dt),
+        decim,
+        period,
+        noisy,
+        out_X,
+        out_Y,
+        hold,
+        status,
+        k_stop,
+        X_stop,
+    )
 
     def run(idx: np.ndarray, k0: int, k1: int) -> None:
         k.batch(X, P, L, idx, k0, k1, *args)

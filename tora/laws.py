@@ -12,6 +12,7 @@ derivative estimate ``xi`` is the differentiator's second state (reading 1), the
 from __future__ import annotations
 
 import math
+
 import numpy as np
 
 from .jit import njit
@@ -241,7 +242,6 @@ def smc_law(drift, gain, S, s_switch, k, G, phi, den_min, u_max):
     return guarded_input(drift + k * S + G * switch(s_switch, phi), gain, den_min, u_max)
 
 
-
 @njit
 def dosmc_surfaces(y, p, X, dX, Y):
     """The surfaces (5), (21), (24) and the terms ``I, J`` of (26) at the law's input ``y``.
@@ -251,15 +251,11 @@ def dosmc_surfaces(y, p, X, dX, Y):
     """
     x1, x2, x3, x4 = y[C_X1], y[C_X2], y[C_X3], y[C_X4]
     w_hat_x, w_hat_th = y[C_WHX], y[C_WHTH]
-    s_x = surface(
-        x1, x2, w_hat_x, X[Z_IX1], p[D_C1], p[D_C2], p[D_C3], p[D_GAMX], p[D_SX], p[D_TX]
-    )
+    s_x = surface(x1, x2, w_hat_x, X[Z_IX1], p[D_C1], p[D_C2], p[D_C3], p[D_GAMX], p[D_SX], p[D_TX])
     s_th = surface(
         x3, x4, w_hat_th, X[Z_IX3], p[D_C4], p[D_C5], p[D_C6], p[D_GAMTH], p[D_STH], p[D_TTH]
     )
-    Ix, Jx = surface_terms(
-        x1, x2, w_hat_x, p[D_C1], p[D_C2], p[D_C3], p[D_GAMX], p[D_SX], p[D_TX]
-    )
+    Ix, Jx = surface_terms(x1, x2, w_hat_x, p[D_C1], p[D_C2], p[D_C3], p[D_GAMX], p[D_SX], p[D_TX])
     Ith, Jth = surface_terms(
         x3, x4, w_hat_th, p[D_C4], p[D_C5], p[D_C6], p[D_GAMTH], p[D_STH], p[D_TTH]
     )
@@ -307,7 +303,9 @@ def split_laws(y, p, X, dX, Y):
     u_x, st_x = law_subsystem(
         f1, b1, Ix, Jx, y[C_DWHX], p[D_GX], switch(s_x, phi), p[D_B1MIN], u_max
     )
-    u_th, st_th = law_subsystem(f2, b2, Ith, Jth, y[C_DWHTH], p[D_GTH], switch(s_th, phi), 0.0, u_max)
+    u_th, st_th = law_subsystem(
+        f2, b2, Ith, Jth, y[C_DWHTH], p[D_GTH], switch(s_th, phi), 0.0, u_max
+    )
     Y[Y_UX] = u_x
     Y[Y_UTH] = u_th
     return u_x, st_x, u_th, st_th
@@ -368,9 +366,7 @@ def ismc_baseline(t, y, p, X, dX, Y):
     drift, gain = smc_nominal(y, f1, b1, f2, b2, p)
     s_switch, dX[S_LAW] = ismc_surface(S, X[S_LAW], p[M_K])
     Y[Y_SX], Y[Y_STH], Y[Y_ST] = s_x, s_th, s_switch
-    u, status = smc_law(
-        drift, gain, S, s_switch, p[M_K], p[M_G], p[M_PHI], p[M_B1MIN], p[M_UMAX]
-    )
+    u, status = smc_law(drift, gain, S, s_switch, p[M_K], p[M_G], p[M_PHI], p[M_B1MIN], p[M_UMAX])
     return u, u, status
 
 

@@ -156,4 +156,3 @@ def nlsys(config: Config | None = None, name: str = "tora") -> ct.NonlinearIOSys
         params=defaults,
         name=name,
     )
-

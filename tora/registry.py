@@ -143,9 +143,7 @@ def _check_python(name: str, fn: Callable, n_params: int, p: np.ndarray) -> None
     try:
         inspect.signature(fn).bind(0.0, None, None)
     except TypeError:
-        raise LawError(
-            f"law {name!r}: fn must have the signature fn(t, y, p) -> float"
-        ) from None
+        raise LawError(f"law {name!r}: fn must have the signature fn(t, y, p) -> float") from None
     try:
         u = fn(0.0, np.zeros(N_CONTROLLER_INPUT), p)
     except Exception as exc:  # the user's code: report it in one line

@@ -8,7 +8,6 @@ in place of the scenario's own (``law=``, ``law_params=``).
 
 from __future__ import annotations
 
-import numbers
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, fields
 from typing import Any
@@ -254,7 +253,10 @@ def run_batch(
             cfgs = cfgs * len(rows)
         if len(cfgs) != len(rows):
             raise ConfigError(f"x0 has {len(rows)} rows but configs has {len(cfgs)} entries")
-        cfgs = [c.replace(initial=dict(zip(_STATE, r, strict=True))) for c, r in zip(cfgs, rows)]
+        cfgs = [
+            c.replace(initial=dict(zip(_STATE, r, strict=True)))
+            for c, r in zip(cfgs, rows, strict=True)
+        ]
     sim = cfgs[0].sim
     for i, c in enumerate(cfgs):
         if c.sim != sim:
