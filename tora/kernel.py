@@ -170,22 +170,24 @@ def _build(law: Law):
     n_signal = N_CORE_SIGNAL + len(law.signals)
 
     @_njit_inline
-    def rhs(t, X, w_x, w_th, P, L, nz, dX, Y, y):
+    def rhs(t, X, w_x, w_th, P, L, nz, noisy, dX, Y, y):
         """The closed loop: ``dX`` and the signals ``Y`` at ``(t, X)`` under the true ``w``.
 
-        ``nz`` is the measurement noise held for this evaluation. Returns
+        ``nz`` is the measurement noise held for this evaluation; ``y`` the law's input
+        vector, whose ``[model]`` slots the caller has filled (:func:`fill_model`). Returns
         ``(status, u_cart, u_rotor)``.
         """
         for i in range(n_state):
             dX[i] = 0.0
-        m1, m2, m3, m4 = X[S_X1] + nz[0], X[S_X2] + nz[1], X[S_X3] + nz[2], X[S_X4] + nz[3]
+        if noisy:
+            m1, m2, m3, m4 = X[S_X1] + nz[0], X[S_X2] + nz[1], X[S_X3] + nz[2], X[S_X4] + nz[3]
+        else:
+            m1, m2, m3, m4 = X[S_X1], X[S_X2], X[S_X3], X[S_X4]
         w_hat_x = exo_observer_estimate(X, S_ZX, m1, P, P_OBSX)
         w_hat_th = exo_observer_estimate(X, S_ZTH, m3, P, P_OBSTH)
         y[C_X1], y[C_X1 + 1], y[C_X1 + 2], y[C_X1 + 3] = m1, m2, m3, m4
         y[C_WHX], y[C_WHTH] = w_hat_x, w_hat_th
         y[C_DWHX], y[C_DWHTH] = X[S_DX + 1], X[S_DTH + 1]
-        for i in range(5):
-            y[C_MODEL + i] = P[P_MODEL + i]
         u_c, u_r, status = law_fn(t, y, L, X, dX, Y)
         if status == OK and not (math.isfinite(u_c) and math.isfinite(u_r)):
             status = BAD_TORQUE
@@ -203,6 +205,12 @@ def _build(law: Law):
         Y[Y_WX], Y[Y_WTH] = w_x, w_th
         Y[Y_WHX], Y[Y_WHTH] = w_hat_x, w_hat_th
         return status, u_c, u_r
+
+    @_njit_inline
+    def fill_model(y, P):
+        """The ``[model]`` parameters into the law's input vector (constant over a run)."""
+        for i in range(5):
+            y[C_MODEL + i] = P[P_MODEL + i]
 
     @_njit_inline
     def draw(P, sample, nz, noisy):
@@ -249,17 +257,19 @@ def _build(law: Law):
         Yscratch = _unowned(ys[1, :n_signal])
         y = _unowned(ys[2, :N_CONTROLLER_INPUT])
         bound = P[P_BOUND]
+        fill_model(y, P)
         for k in range(k0, k1):
             t = k * dt
             if period == 0:  # continuous control: the controller is part of the ODE
                 for i in range(n_signal):
                     Yr[i] = 0.0
-                draw(P, k, nz, noisy)
+                if noisy:
+                    draw(P, k, nz, noisy)
                 status = OK
                 for s in range(4):
                     if s == 0:  # k1 at (t, X): also the recorded sample
                         w_x, w_th = disturbance(t, P)
-                        status, _, _ = rhs(t, X, w_x, w_th, P, L, nz, K[0], Yr, y)
+                        status, _, _ = rhs(t, X, w_x, w_th, P, L, nz, noisy, K[0], Yr, y)
                         if k % decim == 0:
                             j = k // decim
                             out_X[j, :] = X
@@ -274,7 +284,9 @@ def _build(law: Law):
                         for i in range(n_state):
                             Xs[i] = X[i] + c * dt * K[s - 1, i]
                         w_x, w_th = disturbance(t + c * dt, P)
-                        st, _, _ = rhs(t + c * dt, Xs, w_x, w_th, P, L, nz, K[s], Yscratch, y)
+                        st, _, _ = rhs(
+                            t + c * dt, Xs, w_x, w_th, P, L, nz, noisy, K[s], Yscratch, y
+                        )
                         status = max(status, st)
                 if status != OK:
                     X_stop[:] = X
@@ -288,7 +300,7 @@ def _build(law: Law):
                     for i in range(n_signal):
                         Yr[i] = 0.0
                     draw(P, k // period, nz, noisy)
-                    status, hold[0], hold[1] = rhs(t, X, w_x, w_th, P, L, nz, K[0], Yr, y)
+                    status, hold[0], hold[1] = rhs(t, X, w_x, w_th, P, L, nz, noisy, K[0], Yr, y)
                 Yr[Y_WX], Yr[Y_WTH] = w_x, w_th
                 if k % decim == 0:
                     j = k // decim
@@ -319,16 +331,34 @@ def _build(law: Law):
                 return bad, k + 1
         return RUNNING, k1
 
+    @_njit
+    def advance_local(X_, P_, L_, k0, k1, n_steps, dt, decim, period, noisy,
+                      out_X_, out_Y_, hold_, X_stop_, work, ys):  # fmt: skip
+        """:func:`advance` on this thread's copies of the state and the held signals.
+
+        The rows of neighbouring trajectories share cache lines; written at every step by
+        two threads, they would bounce between the cores.
+        """
+        X = work[6]
+        hold = ys[3, : hold_.shape[0]]
+        X[:] = X_
+        hold[:] = hold_
+        s, k = advance(X, P_, L_, k0, k1, n_steps, dt, decim, period, noisy,
+                       out_X_, out_Y_, hold, X_stop_, work, ys)  # fmt: skip
+        X_[:] = X
+        hold_[:] = hold
+        return s, k
+
     def advance_batch(X, P, L, idx, k0, k1, n_steps, dt, decim, period, noisy,
                       out_X, out_Y, hold, status, k_stop, X_stop):  # fmt: skip
         """Advance the running trajectories ``idx`` of a batch over steps ``[k0, k1)``."""
-        work = np.zeros((6, n_state))  # n_state >= N_CORE > 4
-        ys = np.zeros((3, max(n_signal, N_CONTROLLER_INPUT)))
+        work = np.zeros((7, n_state))  # n_state >= N_CORE > 4
+        ys = np.zeros((4, max(n_signal + 2, N_CONTROLLER_INPUT)))
         for m in idx:
             if status[m] != RUNNING:
                 continue
-            s, k = advance(X[m], P[m], L[m], k0, k1, n_steps, dt, decim, period, noisy,
-                           out_X[m], out_Y[m], hold[m], X_stop[m], work, ys)  # fmt: skip
+            s, k = advance_local(X[m], P[m], L[m], k0, k1, n_steps, dt, decim, period, noisy,
+                                 out_X[m], out_Y[m], hold[m], X_stop[m], work, ys)  # fmt: skip
             if s != RUNNING:
                 status[m] = s
                 k_stop[m] = k
@@ -338,7 +368,8 @@ def _build(law: Law):
         dX = np.zeros(n_state)
         Y = np.zeros(n_signal)
         y = np.zeros(N_CONTROLLER_INPUT)
-        status, _, _ = rhs(t, X, w_x, w_th, P, L, nz, dX, Y, y)
+        fill_model(y, P)
+        status, _, _ = rhs(t, X, w_x, w_th, P, L, nz, True, dX, Y, y)
         return dX, Y, status
 
     return advance_batch, rhs_python, n_state, n_signal
