@@ -329,7 +329,8 @@ class Baselines(_Table):
     amplitude), ``x3_max = pi/2`` (the rotor may swing up to the angle where the
     linearisation loses the cart, :func:`tora.linear.controllability_vs_angle`),
     ``x4_max = 10 rad/s`` and ``u_max = 0.15 N m``, the peak torque of ``dosmc-single``
-    (0.143 N m) rounded up, so that the baseline gets the proposed law's torque budget.
+    rounded up (the baselines notebook prints it), so that the baseline gets the proposed
+    law's torque budget.
 
     Conventional / integral SMC (:func:`tora.laws.smc_surfaces`): the linear surface
     ``S = alpha (lambda_x x1 + x2) + lambda_theta x3 + x4`` is placed by Ackermann's formula

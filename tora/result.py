@@ -128,7 +128,8 @@ class Result:
         """
         path = Path(path)
         try:
-            with np.load(path, allow_pickle=False) as data:
+            # our own handle: np.load leaks its file when the archive is corrupt
+            with open(path, "rb") as fh, np.load(fh, allow_pickle=False) as data:
                 files = set(data.files)
                 for key in ("t", "meta"):
                     if key not in files:
