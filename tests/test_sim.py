@@ -124,3 +124,41 @@ def test_run_is_refused_before_allocating_beyond_the_limits():
         tora.run_scenario("dosmc-single", t_final=2e6, dt_out=1e3, dt=1e-3)
     with pytest.raises(tora.ConfigError, match="max_steps"):
         tora.run_scenario("dosmc-single", dt=1e-12, dt_out=1e-3, t_final=1.0)
+
+
+def test_rk45_matches_rk4_at_a_fine_step():
+    """Dormand-Prince with error control against the fixed-step RK4 at dt/2 (smooth laws)."""
+    for name, kw, tol in (
+        ("lqr-nodist", {}, 1e-8),
+        ("dosmc-single", {"boundary_layer": 0.05}, 2e-6),
+    ):
+        ref = tora.run_scenario(name, dt=5e-5, t_final=5.0, **kw)
+        res = tora.run_scenario(name, method="rk45", rtol=1e-9, atol=1e-12, t_final=5.0, **kw)
+        np.testing.assert_array_equal(res.t, ref.t)  # dense output on the dt_out grid
+        for sig in ("x1", "x3"):
+            assert np.max(np.abs(res[sig] - ref[sig])) < tol, (name, sig)
+        assert res.u[-1] == pytest.approx(ref.u[-1], abs=10 * tol)
+
+
+def test_rk45_does_not_depend_on_the_chunks(monkeypatch):
+    from tora import kernel
+
+    ref = tora.run_scenario("lqr-nodist", method="rk45", t_final=2.0)
+    monkeypatch.setattr(kernel, "_CHUNK_SECONDS", 1e-7)
+    small = tora.run_scenario("lqr-nodist", method="rk45", t_final=2.0)
+    np.testing.assert_array_equal(small.x3, ref.x3)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "needle"),
+    [
+        ({}, "exact sign"),
+        ({"boundary_layer": 0.05, "control_period": 1e-3}, "sampled control"),
+        ({"boundary_layer": 0.05, "noise": {"std_x1": 1e-4}}, "noise"),
+    ],
+)
+def test_rk45_refuses_what_it_cannot_integrate(kwargs, needle):
+    with pytest.raises(tora.ConfigError, match=needle):
+        tora.run_scenario("dosmc-single", method="rk45", t_final=0.1, **kwargs)
+    with pytest.raises(tora.ConfigError, match="must be one of 'rk4', 'rk45'"):
+        tora.run_scenario("lqr", method="euler")

@@ -8,6 +8,7 @@ value and a verdict. The tests and the report both read from here.
 from __future__ import annotations
 
 import math
+import textwrap
 from collections.abc import Callable
 from typing import Any
 
@@ -19,15 +20,20 @@ from .params import Config
 from .result import Result, SimulationError
 from .runs import Runs
 from .scenarios import SCENARIOS, run_batch
-from .verdicts import CLAIMS_FILE, NOT, PARTLY, REPRODUCED, load_claims, verdict_of
+from .verdicts import CLAIMS_FILE, NONE_PIN, NOT, credit, load_claims, verdict_of
 
 __all__ = [
     "CLAIMS_FILE",
     "Runs",
     "all_metrics",
+    "check_pins",
     "evaluate_claims",
+    "flat_measured",
+    "format_checks",
     "format_value",
     "load_claims",
+    "moved",
+    "pin_tolerance",
     "tolerance_class",
     "within",
 ]
@@ -233,10 +239,8 @@ def chattering_reduced(claim: dict, runs: Runs):
 def baselines(claim: dict, runs: Runs):
     """P9: delegated to :func:`tora.compare.p9_verdicts` (the baselines of issue 4)."""
     parts = p9_verdicts(runs=runs)
-    verdicts = [p["verdict"] for p in parts]
     # a sub-claim partly reproduced counts as half: all reproduced, none reproduced, or partly
-    n_ok = sum(v == REPRODUCED for v in verdicts) + 0.5 * sum(v == PARTLY for v in verdicts)
-    verdict = verdict_of(n_ok, len(verdicts))
+    verdict = verdict_of(sum(credit(p["verdict"]) for p in parts), len(parts))
     text = "; ".join(f"{p['claim']}: {p['verdict']} ({p['reason']})" for p in parts)
     return parts, verdict, text
 
@@ -255,7 +259,10 @@ def evaluate_claims(config: Config | None = None, runs: Runs | None = None) -> l
     claims, _ = load_claims()
     out = []
     for c in claims:
-        measured, verdict, reason = CHECKS[c["check"]](c, runs)
+        try:
+            measured, verdict, reason = CHECKS[c["check"]](c, runs)
+        except SimulationError as exc:  # a run that stopped is reported, not judged
+            measured, verdict, reason = None, NOT, f"stopped: {exc}"
         out.append(
             {
                 **c,

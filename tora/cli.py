@@ -475,7 +475,9 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     return 0
 
 
-def _toml_value(v: float) -> str:
+def _toml_value(v: float | str) -> str:
+    if isinstance(v, str):  # a word of a "choices" key
+        return f'"{v}"'
     return repr(float(v))  # inf -> 'inf', valid TOML
 
 

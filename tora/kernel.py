@@ -88,6 +88,7 @@ from .layout import (
     S_X4,
     S_ZTH,
     S_ZX,
+    TINY_STEP,
     Y_U,
     Y_WHTH,
     Y_WHX,
@@ -103,6 +104,27 @@ from .registry import Law, get_law
 __all__ = ["RUNNING", "BatchOutput", "Kernel", "kernel", "simulate_batch"]
 
 RUNNING = -1  # status of a trajectory that has not finished
+
+# Dormand & Prince (1980) 5(4) tableau; _A's last row is the 5th-order weights (FSAL),
+# _E the difference of the 5th- and 4th-order weights, _D Hairer's dense-output row
+# (Hairer, Norsett & Wanner, Solving ODEs I, routine DOPRI5).
+_C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0])
+_A = np.zeros((7, 7))
+_A[1, :1] = [1 / 5]
+_A[2, :2] = [3 / 40, 9 / 40]
+_A[3, :3] = [44 / 45, -56 / 15, 32 / 9]
+_A[4, :4] = [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729]
+_A[5, :5] = [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656]
+_A[6, :6] = [35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84]
+_E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40])
+_D = np.array(
+    [
+        -12715105075 / 11282082432, 0.0, 87487479700 / 32700410799,
+        -10690763975 / 1880347072, 701980252875 / 199316789632,
+        -1453857185 / 822651844, 69997945 / 29380423,
+    ]
+)  # fmt: skip
+METHODS = ("rk4", "rk45")
 _CHUNK_SECONDS = 0.2  # wall time of one round of chunks: Ctrl-C latency, progress rate
 
 # Same settings as tora.jit.njit, plus inlining into the caller at numba-IR level.
@@ -332,36 +354,154 @@ def _build(law: Law):
         return RUNNING, k1
 
     @_njit
-    def advance_local(X_, P_, L_, k0, k1, n_steps, dt, decim, period, noisy,
-                      out_X_, out_Y_, hold_, X_stop_, work, ys):  # fmt: skip
+    def advance_local(X_, P_, L_, k0, k1, n_steps, dt, decim, period, noisy, method, rtol,
+                      atol, out_X_, out_Y_, hold_, X_stop_, work, ys):  # fmt: skip
         """:func:`advance` on this thread's copies of the state and the held signals.
 
         The rows of neighbouring trajectories share cache lines; written at every step by
         two threads, they would bounce between the cores.
         """
-        X = work[6]
+        X = work[11]
         hold = ys[3, : hold_.shape[0]]
         X[:] = X_
         hold[:] = hold_
-        s, k = advance(X, P_, L_, k0, k1, n_steps, dt, decim, period, noisy,
-                       out_X_, out_Y_, hold, X_stop_, work, ys)  # fmt: skip
+        if method == 1:
+            s, k = advance_rk45(X, P_, L_, k0, k1, n_steps, dt, decim, rtol, atol,
+                                out_X_, out_Y_, hold, X_stop_, work, ys)  # fmt: skip
+        else:
+            s, k = advance(X, P_, L_, k0, k1, n_steps, dt, decim, period, noisy,
+                           out_X_, out_Y_, hold, X_stop_, work, ys)  # fmt: skip
         X_[:] = X
         hold_[:] = hold
         return s, k
 
-    def advance_batch(X, P, L, idx, k0, k1, n_steps, dt, decim, period, noisy,
-                      out_X, out_Y, hold, status, k_stop, X_stop):  # fmt: skip
+    def advance_batch(X, P, L, idx, k0, k1, n_steps, dt, decim, period, noisy, method, rtol,
+                      atol, out_X, out_Y, hold, status, k_stop, X_stop):  # fmt: skip
         """Advance the running trajectories ``idx`` of a batch over steps ``[k0, k1)``."""
-        work = np.zeros((7, n_state))  # n_state >= N_CORE > 4
+        work = np.zeros((12, n_state))  # n_state >= N_CORE > 4
         ys = np.zeros((4, max(n_signal + 2, N_CONTROLLER_INPUT)))
         for m in idx:
             if status[m] != RUNNING:
                 continue
             s, k = advance_local(X[m], P[m], L[m], k0, k1, n_steps, dt, decim, period, noisy,
-                                 out_X[m], out_Y[m], hold[m], X_stop[m], work, ys)  # fmt: skip
+                                 method, rtol, atol, out_X[m], out_Y[m], hold[m], X_stop[m],
+                                 work, ys)  # fmt: skip
             if s != RUNNING:
                 status[m] = s
                 k_stop[m] = k
+
+    @_njit
+    def advance_rk45(X_, P_, L_, k0, k1, n_steps, dt, decim, rtol, atol,
+                     out_X_, out_Y_, hold_, X_stop_, work, ys):  # fmt: skip
+        """Dormand-Prince 5(4) with error control from ``hold_[0]`` (s) over the chunk of
+        steps ``[k0, k1)``; dense output (Hairer's 4th-order extension) on the output grid.
+
+        The step is not cut at chunk ends (the result does not depend on the chunks); it is
+        cut only to land on ``t_final``. ``hold_ = (t, h)`` carries the time and the next
+        step size between chunks. Returns ``(status, k)`` as :func:`advance`.
+        """
+        X = _unowned(X_)
+        P = _unowned(P_)
+        L = _unowned(L_)
+        out_X = _unowned(out_X_)
+        out_Y = _unowned(out_Y_)
+        hold = _unowned(hold_)
+        X_stop = _unowned(X_stop_)
+        K = _unowned(work[0:7])
+        Xs = _unowned(work[7])
+        Xn = _unowned(work[8])
+        nz = _unowned(work[9, :4])
+        Kd = _unowned(work[10])  # derivative scratch of the dense-output signal evaluations
+        Yr = _unowned(ys[0, :n_signal])
+        y = _unowned(ys[2, :N_CONTROLLER_INPUT])
+        for c in range(4):
+            nz[c] = 0.0
+        fill_model(y, P)
+        bound = P[P_BOUND]
+        t_final = n_steps * dt
+        t_out = decim * dt
+        t_end = min(k1, n_steps) * dt
+        t, h = hold[0], hold[1]
+        if h <= 0.0:
+            h = dt
+        n_out = out_X.shape[0]
+        j = 0 if k0 == 0 else int(math.floor(t / t_out + 1e-9)) + 1
+        w_x, w_th = disturbance(t, P)
+        st, _, _ = rhs(t, X, w_x, w_th, P, L, nz, False, K[0], Yr, y)
+        if j == 0:
+            out_X[0, :] = X
+            out_Y[0, :] = Yr
+            j = 1
+        if st != OK:
+            X_stop[:] = X
+            return st, int(t / dt)
+        while t < t_end and t < t_final:
+            h = min(h, t_final - t)
+            status = OK
+            for s in range(1, 7):
+                for i in range(n_state):
+                    acc = 0.0
+                    for r in range(s):
+                        acc += _A[s, r] * K[r, i]
+                    Xs[i] = X[i] + h * acc
+                w_x, w_th = disturbance(t + _C[s] * h, P)
+                st, _, _ = rhs(t + _C[s] * h, Xs, w_x, w_th, P, L, nz, False, K[s], Yr, y)
+                status = max(status, st)
+            if status != OK:
+                X_stop[:] = X
+                return status, int(t / dt)
+            # K[6] is f(t + h, y5): the 5th-order solution is the last stage's point (FSAL)
+            err = 0.0
+            for i in range(n_state):
+                Xn[i] = Xs[i]
+                e = 0.0
+                for r in range(7):
+                    e += _E[r] * K[r, i]
+                sc = atol + rtol * max(abs(X[i]), abs(Xn[i]))
+                err += (h * e / sc) ** 2
+            err = math.sqrt(err / n_state)
+            if not math.isfinite(err):
+                X_stop[:] = X
+                return NONFINITE, int(t / dt)
+            if err <= 1.0:
+                t_new = t + h
+                while j < n_out and j * t_out <= t_new * (1.0 + 1e-14):
+                    th = min(1.0, max(0.0, (j * t_out - t) / h))
+                    th1 = 1.0 - th
+                    for i in range(n_state):
+                        dy = Xn[i] - X[i]
+                        b = h * K[0, i] - dy
+                        c4 = dy - h * K[6, i] - b
+                        d = 0.0
+                        for r in range(7):
+                            d += _D[r] * K[r, i]
+                        Xs[i] = X[i] + th * (dy + th1 * (b + th * (c4 + th1 * h * d)))
+                    w_x, w_th = disturbance(j * t_out, P)
+                    for i in range(n_signal):
+                        Yr[i] = 0.0
+                    rhs(j * t_out, Xs, w_x, w_th, P, L, nz, False, Kd, Yr, y)
+                    out_X[j, :] = Xs
+                    out_Y[j, :] = Yr
+                    j += 1
+                for i in range(n_state):
+                    X[i] = Xn[i]
+                    K[0, i] = K[6, i]
+                t = t_new
+                bad = check(X, bound)
+                if bad != OK:
+                    X_stop[:] = X
+                    return bad, int(t / dt)
+                fac = 5.0 if err == 0.0 else min(5.0, max(0.2, 0.9 * err**-0.2))
+            else:
+                fac = max(0.2, 0.9 * err**-0.2)
+            h = h * fac
+            if h < 1e-12 * max(1.0, t):
+                X_stop[:] = X
+                return TINY_STEP, int(t / dt)
+        hold[0], hold[1] = t, h
+        if t >= t_final:
+            return OK, n_steps
+        return RUNNING, k1
 
     def rhs_python(t, X, w_x, w_th, P, L, nz):
         """The closed-loop right-hand side as a Python call: ``(dX, Y, status)``."""
@@ -462,6 +602,31 @@ def check_budget(sim: Sim, n_traj: int, n_state: int, n_signal: int) -> None:
         )
 
 
+def check_smooth(law: Law, sim: Sim, P: np.ndarray) -> None:
+    """Refuse ``[sim] method = "rk45"`` where an adaptive step would crawl or be wrong."""
+    smooth = law.smooth is True or (law.smooth == "boundary_layer" and sim.boundary_layer > 0)
+    if not smooth:
+        hint = (
+            "set [sim] boundary_layer > 0 for a smooth version"
+            if law.smooth == "boundary_layer"
+            else "register it with smooth=True if its torque is a smooth function of y"
+        )
+        raise ConfigError(
+            f"config: [sim] method = 'rk45': law {law.name!r} switches with an exact sign, "
+            f"which makes an adaptive step crawl; use method = 'rk4' or {hint}"
+        )
+    if sim.control_period > 0:
+        raise ConfigError(
+            "config: [sim] method = 'rk45': sampled control (control_period > 0) needs the "
+            "fixed step; use method = 'rk4'"
+        )
+    if np.any(P[:, P_NOISE_STD : P_NOISE_STD + 4] > 0):
+        raise ConfigError(
+            "config: [sim] method = 'rk45': measurement noise needs the fixed step; "
+            "use method = 'rk4'"
+        )
+
+
 def _progress(total: int, enabled: bool | None):
     if enabled is False or (enabled is None and not sys.stderr.isatty()):
         return None
@@ -521,6 +686,9 @@ def simulate_batch(
         L = np.zeros((n, 1))
     check_budget(sim, n, k.n_state, k.n_signal)
     n_steps, decim, period = sim.n_steps, sim.decimation, sim.period_steps
+    method = METHODS.index(sim.method)
+    if method == 1:
+        check_smooth(k.law, sim, P)
     noisy = bool(np.any(P[:, P_NOISE_STD : P_NOISE_STD + 4] > 0))
     n_out = n_steps // decim + 1
     out_X = np.zeros((n, n_out, k.n_state))
@@ -541,6 +709,9 @@ def simulate_batch(
         decim,
         period,
         noisy,
+        method,
+        float(sim.rtol),
+        float(sim.atol),
         out_X,
         out_Y,
         hold,

@@ -415,8 +415,8 @@ def _ismc_init(cfg: Config, p: np.ndarray, X0: np.ndarray) -> np.ndarray:
 
 
 # --- the registry entries --------------------------------------------------------------------
-_DOSMC = {"form": "full", "states": DOSMC_STATES, "pack": pack_dosmc}
-register_law("none", zero_law, form="full", title="u = 0")
+_DOSMC = {"form": "full", "states": DOSMC_STATES, "pack": pack_dosmc, "smooth": "boundary_layer"}
+register_law("none", zero_law, form="full", smooth=True, title="u = 0")
 register_law(
     "separate", separate_law, signals=SPLIT_SIGNALS, two_inputs=True,
     title="(11) and (22), each on its own subsystem (idealised two-input plant)", **_DOSMC,
@@ -426,17 +426,18 @@ register_law(
 )
 register_law(
     "supertwisting", supertwisting_law, form="full", states=(*DOSMC_STATES, "E"),
-    signals=DOSMC_SIGNALS, pack=pack_dosmc, title="super-twisting DO-SMC (31)",
+    signals=DOSMC_SIGNALS, pack=pack_dosmc, smooth="boundary_layer",
+    title="super-twisting DO-SMC (31)",
 )  # fmt: skip
 register_law("ux", ux_law, signals=SPLIT_SIGNALS, title="(11) alone", **_DOSMC)
 register_law("utheta", utheta_law, signals=SPLIT_SIGNALS, title="(22) alone", **_DOSMC)
 register_law("lqr", lqr_law, form="full", pack=pack_lqr, smooth=True, title="LQR baseline")
 register_law(
     "smc", smc_baseline, form="full", signals=DOSMC_SIGNALS, pack=pack_smc,
-    title="conventional SMC baseline",
+    smooth="boundary_layer", title="conventional SMC baseline",
 )  # fmt: skip
 register_law(
     "ismc", ismc_baseline, form="full", states=("int_s",), signals=DOSMC_SIGNALS,
-    pack=pack_smc, init=_ismc_init,
+    pack=pack_smc, init=_ismc_init, smooth="boundary_layer",
     title="integral SMC baseline",
 )  # fmt: skip

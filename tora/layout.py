@@ -106,13 +106,14 @@ assert [CORE_PARAMS[P_NOISE_STD + i] for i in range(4)] == [f"noise.std_x{i}" fo
 EXO_N = 2  # dimension of the harmonic exosystem
 
 # --- status codes returned by the compiled code ------------------------------------------
-STATUSES = ("ok", "nonfinite", "bound", "singular", "bad_torque")
+STATUSES = ("ok", "nonfinite", "bound", "singular", "bad_torque", "tiny_step")
 _ST = slots(STATUSES)
-OK, NONFINITE, BOUND, SINGULAR, BAD_TORQUE = (_ST[n] for n in STATUSES)
+OK, NONFINITE, BOUND, SINGULAR, BAD_TORQUE, TINY_STEP = (_ST[n] for n in STATUSES)
 STATUS_TEXT = {
     OK: "ok",
     NONFINITE: "state became non-finite",
     BOUND: "state exceeded the bound [sim] state_bound",
     SINGULAR: "control law denominator near zero (singularity)",
     BAD_TORQUE: "the control law returned a non-finite torque",
+    TINY_STEP: "rk45: the step size fell below 1e-12 t (a stiff or discontinuous loop)",
 }

@@ -55,6 +55,7 @@ _RULES = {
     ),
     "positive_or_inf": (lambda v: v > 0 and not math.isnan(v), "must be > 0 (inf: no limit)"),
     "fraction": (lambda v: math.isfinite(v) and 0 < v < 1, "must be in (0, 1)"),
+    "choice": (lambda v: True, "one of the listed words"),
     "count": (
         lambda v: math.isfinite(v) and v >= 0 and float(v).is_integer() and v < 2**63,
         "must be a whole number >= 0",
@@ -80,6 +81,14 @@ class _Table:
     def __post_init__(self) -> None:
         for f in fields(self):  # type: ignore[arg-type]
             value = getattr(self, f.name)
+            choices = f.metadata.get("choices")
+            if choices is not None:  # a word out of a fixed set
+                if value not in choices:
+                    raise ConfigError(
+                        f"config: [{self.table}] {f.name} = {value!r}: must be one of "
+                        + ", ".join(repr(c) for c in choices)
+                    )
+                continue
             # numpy scalars are numbers too; booleans are not
             if isinstance(value, bool | np_bool) or not isinstance(value, numbers.Real):
                 raise ConfigError(f"config: [{self.table}] {f.name} = {value!r}: must be a number")
@@ -259,6 +268,17 @@ class Sim(_Table):
         2e9, "bytes", doc="refuse a run whose recorded output would exceed this"
     )
     max_steps: float = _p(1e9, "steps", doc="refuse a run of more integration steps than this")
+    method: str = field(
+        default="rk4",
+        metadata={
+            "unit": "",
+            "rule": "choice",
+            "choices": ("rk4", "rk45"),
+            "doc": "rk4: fixed step dt; rk45: Dormand-Prince with error control (smooth laws)",
+        },
+    )
+    rtol: float = _p(1e-8, "1", doc="rk45: relative error tolerance per step")
+    atol: float = _p(1e-10, "SI", doc="rk45: absolute error tolerance per step")
 
     def _check(self) -> None:
         for key in ("dt_out", "control_period"):
@@ -521,7 +541,11 @@ def parse_set(item: str) -> tuple[str, str, Any]:
     try:
         parsed = tomllib.loads(f"v = {text}")
     except tomllib.TOMLDecodeError:
-        raise bad from None
+        word = _TABLES[table].__dataclass_fields__[key].metadata.get("choices")
+        if word and text in word:  # a bare word for a "choices" key: --set sim.method=rk45
+            parsed = {"v": text}
+        else:
+            raise bad from None
     if list(parsed) != ["v"]:
         raise bad
     return table, key, parsed["v"]
@@ -547,7 +571,9 @@ def apply_sets(config: Config, sets: list[str] | tuple[str, ...] | None) -> Conf
     return config.replace(**tables) if tables else config
 
 
-def _json_number(value: float) -> float | str:
+def _json_number(value: float | str) -> float | str:
+    if isinstance(value, str):  # a word of a "choices" key
+        return value
     return value if math.isfinite(value) else repr(value)  # inf -> "inf", -inf -> "-inf"
 
 
@@ -569,7 +595,11 @@ def describe_config(config: Config | None = None) -> dict[str, Any]:
             f.name: {
                 "value": _json_number(getattr(table, f.name)),
                 "unit": f.metadata["unit"],
-                "rule": _RULES[f.metadata["rule"]][1],
+                "rule": (
+                    "one of " + ", ".join(f.metadata["choices"])
+                    if "choices" in f.metadata
+                    else _RULES[f.metadata["rule"]][1]
+                ),
                 "doc": f.metadata["doc"],
             }
             for f in fields(cls)  # type: ignore[arg-type]

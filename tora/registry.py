@@ -73,9 +73,9 @@ class Law:
     init : callable, optional
         ``init(config, p, X0) -> ndarray``: initial values of the law's states given the
         core initial state ``X0``; default zeros.
-    smooth : bool
-        The torque is a continuous function of the state (no ``sign``), so an adaptive
-        integrator may be used.
+    smooth : bool or "boundary_layer"
+        The torque is a smooth function of ``y`` (no ``sign``), so ``[sim] method = "rk45"``
+        may integrate it; ``"boundary_layer"``: only with ``[sim] boundary_layer > 0``.
     title : str
         One line for listings.
     """
@@ -89,7 +89,7 @@ class Law:
     two_inputs: bool = False
     pack: Callable[[Config], np.ndarray] | None = None
     init: Callable[[Config, np.ndarray, np.ndarray], np.ndarray] | None = None
-    smooth: bool = False
+    smooth: bool | str = False
     title: str = ""
 
     def vector(self, config: Config, overrides: Mapping[str, float] | None = None) -> np.ndarray:
@@ -166,7 +166,7 @@ def register_law(
     two_inputs: bool = False,
     pack: Callable | None = None,
     init: Callable | None = None,
-    smooth: bool = False,
+    smooth: bool | str = False,
     title: str = "",
 ) -> Law:
     """Register a control law under ``name`` and return it.
