@@ -246,11 +246,13 @@ def setup(boundary_layer: float = 0.0, law: str = LAW, **overrides: Any) -> Prep
 
 
 def run_tora(
-    pr: Prepared, X0=None, dt=DT, t_final=T_FINAL, dt_out=DT_OUT, threads=1
+    pr: Prepared, X0=None, dt=DT, t_final=T_FINAL, dt_out=DT_OUT, threads=1, **sim_keys: Any
 ) -> sim.BatchOutput:
-    """One call of the compiled batch simulator; raises if a trajectory stopped early."""
+    """One call of the compiled batch simulator; raises if a trajectory stopped early.
+
+    ``sim_keys``: other ``[sim]`` values (``method="rk45", rtol=1e-8``)."""
     s = pr.config.sim
-    s = type(s)(**{**s.to_dict(), "dt": dt, "t_final": t_final, "dt_out": dt_out})
+    s = type(s)(**{**s.to_dict(), "dt": dt, "t_final": t_final, "dt_out": dt_out, **sim_keys})
     X0 = pr.X0 if X0 is None else X0
     out = sim.simulate_batch(pr.law, X0, pr.p, pr.p_law, s, threads=threads, progress=False)
     if np.any(out.status != 0):
@@ -577,6 +579,17 @@ def main(argv: list[str] | None = None) -> int:
         print(f"  ({tool} {method} {row['law']} rtol={rtol:g}: {row['time_s']:.1f} s)", flush=True)
     res["scipy"] = scipy_rows
 
+    # -- the adaptive compiled integrator on the smooth (boundary-layer) law ----------------
+    rk45_rows = []
+    for rtol in (1e-6, 1e-8, 1e-10):
+        kw = {"method": "rk45", "rtol": rtol, "atol": rtol * 1e-3}
+        run_tora(pr_bl, t_final=0.01, **kw)
+        t_rk, _ = best_time(lambda kw=kw: run_tora(pr_bl, **kw), 3)
+        out = run_tora(pr_bl, **kw)
+        e = errors(out.t, out.X[0], ref_bl)
+        rk45_rows.append({"rtol": rtol, "atol": rtol * 1e-3, "time_s": t_rk, "err": e})
+    res["rk45"] = rk45_rows
+
     # -- batches --------------------------------------------------------------------------
     Ns = [1, 10, 100] if quick else [1, 10, 100, 1000]
     t_batch = 1.0 if quick else T_FINAL
@@ -770,6 +783,31 @@ def main(argv: list[str] | None = None) -> int:
             no_compile,
             f"first call {fmt_t(warm_cache['first_call_s'])} (warm run {fmt_t(warm)}; "
             f"{warm_cache['cache_misses']} compilations); import {fmt_t(warm_cache['import_s'])}",
+        )
+    )
+    # rk45 against python-control LSODA on the boundary-layer law at equal accuracy: the
+    # fastest finished LSODA run whose error is no larger than the rk45 run's
+    lsoda = [r for r in scipy_rows if r["tool"] == "python-control" and r["method"] == "LSODA"
+             and r["law_phi"] == BOUNDARY_LAYER and r["finished"]]  # fmt: skip
+    best_ratio, detail = 0.0, "no python-control LSODA run reached the rk45 accuracy"
+    for rk in res["rk45"]:
+        match = [r for r in lsoda if max(r["err_x1"], r["err_theta"]) <= max(rk["err"]) * 1.0001]
+        if not match:
+            continue
+        pc = min(match, key=lambda r: r["time_s"])
+        ratio = pc["time_s"] / rk["time_s"]
+        if ratio > best_ratio:
+            best_ratio = ratio
+            detail = (
+                f"{ratio:.0f}x: rk45 rtol={rk['rtol']:g} {fmt_t(rk['time_s'])} (err "
+                f"{max(rk['err']):.1e}) vs LSODA rtol={pc['rtol']:g} {fmt_t(pc['time_s'])} "
+                f"(err {max(pc['err_x1'], pc['err_theta']):.1e})"
+            )
+    targets.append(
+        (
+            "rk45 >= 100x faster than python-control LSODA at equal accuracy, boundary-layer law",
+            best_ratio >= SPEEDUP_TARGET,
+            detail,
         )
     )
     ul = res["user_law"]
