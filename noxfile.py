@@ -59,3 +59,15 @@ def bench(session: nox.Session) -> None:
     """
     session.install("-e", ".")
     session.run("python", "benchmarks/bench.py", *session.posargs)
+
+
+@nox.session(python=PYTHON, reuse_venv=True)
+def mutants(session: nox.Session) -> None:
+    """Mutation testing of the equations (issue 12): every mutant must be killed.
+
+    Applies each single-edit mutant of ``benchmarks/mutants.py`` to a temporary copy of the
+    repository and runs the fast equation tests on it; fails if one survives. Not part of
+    the default run; ``-- --list``, ``-- --only NAME ...``, ``-- --jobs N``.
+    """
+    session.install("-e", ".[test]")
+    session.run("python", "benchmarks/mutants.py", *session.posargs)

@@ -25,7 +25,7 @@ import numpy as np
 from IPython.display import HTML, Markdown, display
 
 import tora
-from tora import figures
+from tora import figures, fmt
 from tora.laws import pow_even, pow_odd
 from tora.metrics import metrics
 from tora.scenarios import LEVANT_GAINS
@@ -55,14 +55,16 @@ display(Markdown(f"**{figures.CAPTIONS['fig1']}**"))
 # $(x + \ell \sin\theta,\ \ell\cos\theta)$, the kinematics behind eq. (1).
 
 # %%
-fig = figures.fig2(plant, theta=math.radians(35), x1=0.04)
+theta_drawn, x_drawn = math.radians(35), 0.04
+fig = figures.fig2(plant, theta=theta_drawn, x1=x_drawn)
 plt.show()
 g = figures.geometry(plant)
 display(
     Markdown(
-        f"**{figures.CAPTIONS['fig2']}** (drawn at $x$ = 40 mm, $\\theta$ = 35°; "
-        f"$\\ell$ = {1000 * plant.l:.1f} mm, $\\sqrt{{I/m_e}}$ = "
-        f"{1000 * g['gyration_radius']:.1f} mm.)"
+        f"**{figures.CAPTIONS['fig2']}** (drawn at $x$ = {fmt.value(1000 * x_drawn, 'mm')}, "
+        f"$\\theta$ = {math.degrees(theta_drawn):.0f}°; $\\ell$ = "
+        f"{fmt.value(1000 * plant.l, 'mm')}, $\\sqrt{{I/m_e}}$ = "
+        f"{fmt.value(1000 * g['gyration_radius'], 'mm')}.)"
     )
 )
 
@@ -90,11 +92,12 @@ display(
 # %%
 display(
     Markdown(
-        f"Step $dt$ = {cfg.sim.dt:g} s, output every {cfg.sim.dt_out:g} s, horizon "
-        f"{cfg.sim.t_final:g} s, boundary layer {cfg.sim.boundary_layer:g} "
-        f"({'exact sign' if cfg.sim.boundary_layer == 0 else 'saturation'}); "
-        f"disturbance {cfg.disturbance.amplitude_x:g} sin({cfg.disturbance.frequency:g} t + "
-        f"{cfg.disturbance.phase_x:g}); config hash `{cfg.hash()}`."
+        f"Step $dt$ = {fmt.seconds(cfg.sim.dt)}, output every {fmt.seconds(cfg.sim.dt_out)}, "
+        f"horizon {fmt.seconds(cfg.sim.t_final)}, boundary layer "
+        f"{fmt.value(cfg.sim.boundary_layer)} "
+        f"({'exact sign' if cfg.sim.boundary_layer == 0 else 'saturation'}); disturbance "
+        f"{fmt.value(cfg.disturbance.amplitude_x)} sin({fmt.value(cfg.disturbance.frequency)} t"
+        f" + {fmt.value(cfg.disturbance.phase_x)}); config hash `{cfg.hash()}`."
     )
 )
 
@@ -126,32 +129,41 @@ keys = [
     "settling_time_ew_theta",
 ]
 
-
-def _f(v):
-    return "—" if v is None else f"{v:.4g}"
-
-
-rows = [f"| {k} | {_f(m_sep.get(k))} | {_f(m_single.get(k))} |" for k in keys]
 display(
     Markdown(
         "Metrics of the two runs (`tora.metrics.metrics`; times in s, 2 % band; residual = "
         "max |s| over the last 2 s; `peak_u` of the separate run is not defined, see "
         "`peak_u_x`, `peak_u_theta` = "
-        f"{_f(m_sep.get('peak_u_x'))}, {_f(m_sep.get('peak_u_theta'))} N m):\n\n"
-        "| metric | dosmc-separate | dosmc-single |\n|---|---|---|\n" + "\n".join(rows)
+        f"{fmt.value(m_sep.get('peak_u_x'))}, {fmt.value(m_sep.get('peak_u_theta'), 'N m')}):"
+        "\n\n"
+        + fmt.table_md(
+            [(k, m_sep.get(k), m_single.get(k)) for k in keys],
+            ("metric", "dosmc-separate", "dosmc-single"),
+            digits=4,
+        )
     )
 )
 
 # %% [markdown]
 # ## Animation: the TORA under the single law (27)
 #
-# The Fig. 2 drawing moving along the `dosmc-single` trajectory, in real time (200 frames over
-# the 20 s horizon, an animated GIF embedded in the page).
+# The Fig. 2 drawing moving along the `dosmc-single` trajectory, in real time over the whole
+# horizon, as an animated GIF embedded in the page.
 
 # %%
-gif = figures.animation_gif(single, plant, n_frames=200)
-display(HTML(figures.animation_html(gif, alt="TORA under dosmc-single")))
-display(Markdown(f"Animation: {len(gif) / 1e3:.0f} kB, 200 frames, 10 frames per second."))
+n_frames = 200
+gif = figures.animation_gif(single, plant, n_frames=n_frames)
+alt = (
+    f"Animation of the Fig. 2 drawing along the dosmc-single run: the cart oscillates on its "
+    f"spring and the rotor swings, over {fmt.seconds(single.t[-1])}."
+)
+display(HTML(figures.animation_html(gif, alt=alt)))
+display(
+    Markdown(
+        f"Animation: {len(gif) / 1e3:.0f} kB, {n_frames} frames over "
+        f"{fmt.seconds(single.t[-1])}, {fmt.value(n_frames / single.t[-1])} frames per second."
+    )
+)
 
 # %% [markdown]
 # ## Reading 4: the real plant under $u_x$ alone and under $u_\theta$ alone
@@ -165,10 +177,10 @@ fig, axes = plt.subplots(1, 2, figsize=(11, 3.6))
 for ax, name in zip(axes, ("ux-only", "utheta-only"), strict=True):
     try:
         res = tora.run_scenario(name, cfg)
-        note = f"ran the full {res.t[-1]:g} s"
+        note = f"ran the full {fmt.seconds(res.t[-1])}"
     except tora.SimulationError as exc:
         res = exc.result
-        note = f"stopped at t = {exc.t:.4g} s: {exc.reason}"
+        note = f"stopped at t = {fmt.seconds(exc.t, 4)}: {exc.reason}"
     ax.plot(res.t, res.x1, label=r"$x_1$ (m)", color=figures.CART)
     ax.plot(res.t, res.x3, label=r"$\theta$ (rad)", color=figures.ROTOR)
     ax.set_title(f"{name}: {note}", fontsize=9)
@@ -182,19 +194,33 @@ plt.show()
 # ## Reading 1: what the differentiator outputs
 #
 # $z_0$ tracks $\hat w$, $z_1 = \xi_{\hat w}$ is the derivative estimate used by the laws.
-# With the paper's gains $g = 0.001$ the condition of Levant's differentiator (the sign gain
-# must exceed a bound $L$ on $|\ddot{\hat w}|$, about $0.5 \cdot 2^2 = 2$ here) is not met, so
-# $\xi$ stays near zero and the switching gain does the work. The variant uses Levant's
-# recommended gains $g_1 = 1.1 L$, $g_0 = 1.5\sqrt{L}$ with $L = 2$: the registered scenario
+# With the paper's gains the condition of Levant's differentiator (the sign gain must exceed
+# a bound $L$ on $|\ddot{\hat w}|$, $L = a \omega^2$ for the steady harmonic estimate) is
+# not met, so $\xi$ stays near zero and the switching gain does the work. The variant uses
+# Levant's recommended gains $g_1 = 1.1 L$, $g_0 = 1.5\sqrt{L}$: the registered scenario
 # `dosmc-single-levant`.
 
 # %%
 levant = LEVANT_GAINS
+L_lev = cfg.disturbance.amplitude_x * cfg.disturbance.frequency**2
+display(
+    Markdown(
+        f"$L = a \\omega^2$ = {fmt.value(cfg.disturbance.amplitude_x)} $\\cdot$ "
+        f"{fmt.value(cfg.disturbance.frequency)}$^2$ = {fmt.value(L_lev)}; the paper's gains "
+        f"$g_0, g_1$ = {fmt.value(cfg.differentiator.g0)}, {fmt.value(cfg.differentiator.g1)}; "
+        f"the variant's $g_0$ = {fmt.value(levant['g0'])}, $g_1$ = {fmt.value(levant['g1'])} "
+        f"(Levant's rule with $L$ = {fmt.value(levant['g1'] / 1.1)})."
+    )
+)
 variant = tora.run_scenario("dosmc-single-levant", cfg)
 fig, axes = plt.subplots(1, 2, figsize=(11, 3.6), sharey=True)
 for ax, res, label in (
     (axes[0], single, "paper's gains 0.001"),
-    (axes[1], variant, f"Levant gains g0 = {levant['g0']:.2f}, g1 = {levant['g1']:.2f}"),
+    (
+        axes[1],
+        variant,
+        f"Levant gains g0 = {fmt.value(levant['g0'])}, g1 = {fmt.value(levant['g1'])}",
+    ),
 ):
     dw = np.gradient(res.w_hat_x, res.t)
     ax.plot(res.t, dw, color="k", lw=2, alpha=0.3, label=r"$d\hat w_x/dt$ (numerical)")
@@ -207,18 +233,27 @@ for ax, res, label in (
 fig.tight_layout()
 plt.show()
 m_var = metrics(variant)
-rows = [f"| {k} | {_f(m_single.get(k))} | {_f(m_var.get(k))} |" for k in keys[:6]]
+
+
+def after(res, x, t0=5.0):
+    """max |x| over t >= t0."""
+    return np.max(np.abs(x[res.t >= t0]))
+
+
 display(
     Markdown(
-        "| metric | paper's gains | Levant gains |\n|---|---|---|\n"
-        + "\n".join(rows)
-        + f"\n\nmax $|\\xi_{{\\hat w_x}}|$ after 5 s: {np.max(np.abs(single.xi_x[single.t >= 5])):.3g}"
-        f" (paper's gains) vs {np.max(np.abs(variant.xi_x[variant.t >= 5])):.3g} (Levant gains);"
+        fmt.table_md(
+            [(k, m_single.get(k), m_var.get(k)) for k in keys[:6]],
+            ("metric", "paper's gains", "Levant gains"),
+            digits=4,
+        )
+        + f"\n\nmax $|\\xi_{{\\hat w_x}}|$ after 5 s: {fmt.value(after(single, single.xi_x))}"
+        f" (paper's gains) vs {fmt.value(after(variant, variant.xi_x))} (Levant gains);"
         f" max $|d\\hat w_x/dt|$ after 5 s: "
-        f"{np.max(np.abs(np.gradient(single.w_hat_x, single.t)[single.t >= 5])):.3g}; "
+        f"{fmt.value(after(single, np.gradient(single.w_hat_x, single.t)))}; "
         f"max $|z_0 - \\hat w_x|$ after 5 s: "
-        f"{np.max(np.abs((single.d_x0 - single.w_hat_x)[single.t >= 5])):.3g} (paper's gains) vs "
-        f"{np.max(np.abs((variant.d_x0 - variant.w_hat_x)[variant.t >= 5])):.3g} (Levant gains)."
+        f"{fmt.value(after(single, single.d_x0 - single.w_hat_x))} (paper's gains) vs "
+        f"{fmt.value(after(variant, variant.d_x0 - variant.w_hat_x))} (Levant gains)."
     )
 )
 
@@ -235,7 +270,7 @@ fig, ax = plt.subplots(figsize=(6, 3.2))
 ax.plot(v, [pow_odd(x, s, t) for x in v], label=rf"$v^{{{s:g}/{t:g}}}$")
 ax.plot(v, [pow_even(x, s, t) for x in v], label=rf"$v^{{{s:g}/{t:g}-1}}$")
 ax.axhline(0, color="k", lw=0.5)
-ax.set_xlabel("v")
+ax.set(xlabel="v", title="the fractional powers of the surfaces")
 ax.legend()
 fig.tight_layout()
 plt.show()
@@ -257,15 +292,19 @@ m_st = metrics(st)
 L_st = (cfg.smc.c2 + cfg.smc.c5) * cfg.disturbance.amplitude_x * cfg.disturbance.frequency**2
 display(
     Markdown(
-        f"$L \\approx$ ({cfg.smc.c2:g} + {cfg.smc.c5:g}) $\\cdot$ {cfg.disturbance.amplitude_x:g}"
-        f" $\\cdot$ {cfg.disturbance.frequency:g}$^2$ = {L_st:.3g}: Levant's rule gives "
-        f"$G_{{T2}}$ = {1.1 * L_st:.3g}, $G_{{T1}}$ = {1.5 * math.sqrt(L_st):.3g}; the config uses "
-        f"$G_{{T2}}$ = {cfg.smc.G_T2:g}, $G_{{T1}}$ = {cfg.smc.G_T1:g} (sign law: $G_T$ = "
-        f"{cfg.smc.G_T:g}).\n\n"
-        "| metric | sign law (27) | super-twisting (31) |\n|---|---|---|\n"
-        + "\n".join(
-            f"| {k} | {_f(m_single.get(k))} | {_f(m_st.get(k))} |"
-            for k in ("chattering_u", "rms_u", "peak_u", "residual_x1", "residual_theta")
+        f"$L \\approx$ ({fmt.value(cfg.smc.c2)} + {fmt.value(cfg.smc.c5)}) $\\cdot$ "
+        f"{fmt.value(cfg.disturbance.amplitude_x)} $\\cdot$ "
+        f"{fmt.value(cfg.disturbance.frequency)}$^2$ = {fmt.value(L_st)}: Levant's rule gives "
+        f"$G_{{T2}}$ = {fmt.value(1.1 * L_st)}, $G_{{T1}}$ = {fmt.value(1.5 * math.sqrt(L_st))}; "
+        f"the config uses $G_{{T2}}$ = {fmt.value(cfg.smc.G_T2)}, $G_{{T1}}$ = "
+        f"{fmt.value(cfg.smc.G_T1)} (sign law: $G_T$ = {fmt.value(cfg.smc.G_T)}).\n\n"
+        + fmt.table_md(
+            [
+                (k, m_single.get(k), m_st.get(k))
+                for k in ("chattering_u", "rms_u", "peak_u", "residual_x1", "residual_theta")
+            ],
+            ("metric", "sign law (27)", "super-twisting (31)"),
+            digits=4,
         )
     )
 )
@@ -274,7 +313,7 @@ for ax, (t0, t1) in zip(axes, ((0.0, 20.0), (10.0, 10.2)), strict=True):
     for res, label, color in ((single, "(27) sign", "k"), (st, "(31) super-twisting", "C1")):
         keep = (res.t >= t0) & (res.t <= t1)
         ax.plot(res.t[keep], res["u"][keep], color=color, lw=0.8, label=label)
-    ax.set_title(f"torque u, {t0:g} s to {t1:g} s", fontsize=9)
+    ax.set_title(f"torque u, {fmt.seconds(t0)} to {fmt.seconds(t1)}", fontsize=9)
     ax.set_xlabel("t (s)")
     ax.set_ylabel("u (N m)")
     ax.legend(fontsize=8)
@@ -285,32 +324,68 @@ plt.show()
 # ## Reading 7: the step
 #
 # Fig. 3's runs repeated with half the step; each metric must agree within the tolerance of
-# `tora/claims.toml` (`[tolerances]`, fixed before measuring).
+# `tora/claims.toml` (`[tolerances]`, fixed before measuring). The figure shows, for every
+# metric that has a tolerance, how much of the tolerance the change uses:
+# $|m_{dt/2} - m_{dt}| / (\mathrm{atol} + \mathrm{rtol}\,|m_{dt}|)$; within tolerance is
+# at most 1 (a metric that is the same, or `None` in both, is drawn at the left edge).
 
 # %%
-from tora.claims import load_claims, tolerance_class, within
+from tora.claims import load_claims, tolerance_class
 
 _, tolerances = load_claims()
+FLOOR = 1e-4  # where a metric that did not move is drawn (log axis)
 
-
-lines = []
+checks = []  # (scenario, metric, dt value, dt/2 value, tolerance class, used fraction)
 for name, base in (("dosmc-separate", m_sep), ("dosmc-single", m_single)):
     half = metrics(tora.run_scenario(name, cfg, dt=cfg.sim.dt / 2))
     for key in sorted(base):
         cls = tolerance_class(key)
         if cls is None or not isinstance(base[key], float | None):
             continue
-        ok = within(half[key], base[key], tolerances[cls])
-        lines.append(
-            f"| {name} | {key} | {_f(base[key])} | {_f(half[key])} | {cls} | "
-            f"{'yes' if ok else '**no**'} |"
-        )
-n_bad = sum("**no**" in ln for ln in lines)
+        a, b = half[key], base[key]
+        if a is None or b is None:
+            used = 0.0 if a is None and b is None else math.inf
+        else:
+            allowed = tolerances[cls].get("atol", 0.0) + tolerances[cls].get("rtol", 0.0) * abs(b)
+            used = abs(a - b) / allowed if allowed > 0 else (0.0 if a == b else math.inf)
+        checks.append((name, key, b, a, cls, used))
+
+metric_names = sorted({c[1] for c in checks})
+finite = [c[5] for c in checks if math.isfinite(c[5])]
+right = min(max(3.0, 2 * max(finite, default=1.0)), 2e3)  # None in one run only: drawn near it
+fig, ax = plt.subplots(figsize=(8, 0.22 * len(metric_names) + 1.2))
+for name, marker, color in (("dosmc-separate", "o", figures.CART), ("dosmc-single", "s", "k")):
+    rows = [c for c in checks if c[0] == name]
+    ax.scatter(
+        [min(max(c[5], FLOOR), right / 1.5) for c in rows],
+        [metric_names.index(c[1]) for c in rows],
+        marker=marker, facecolors="none", edgecolors=color, label=name,
+    )  # fmt: skip
+ax.axvline(1.0, color=figures.ROTOR, lw=1, label="the tolerance")
+ax.set_xscale("log")
+ax.set_xlim(FLOOR / 2, right)
+ax.set_yticks(range(len(metric_names)), metric_names, fontsize=7)
+ax.invert_yaxis()
+ax.set_xlabel("|change at dt/2| / tolerance")
+ax.set_title(
+    f"dt = {fmt.seconds(cfg.sim.dt)} against dt/2: share of the tolerance used", fontsize=9
+)
+ax.legend(fontsize=7, loc="lower right")
+fig.tight_layout()
+plt.show()
+beyond = [c for c in checks if c[5] > 1]
 display(
     Markdown(
-        f"dt = {cfg.sim.dt:g} s against dt/2 = {cfg.sim.dt / 2:g} s: {len(lines) - n_bad} of "
-        f"{len(lines)} metrics within tolerance.\n\n"
-        "| scenario | metric | dt | dt/2 | tolerance | within |\n|---|---|---|---|---|---|\n"
-        + "\n".join(lines)
+        f"{len(checks) - len(beyond)} of {len(checks)} metrics within tolerance"
+        + (
+            ". Beyond it:\n\n"
+            + fmt.table_md(
+                [(c[0], c[1], c[2], c[3], c[4]) for c in beyond],
+                ("scenario", "metric", "dt", "dt/2", "tolerance class"),
+                digits=4,
+            )
+            if beyond
+            else "."
+        )
     )
 )

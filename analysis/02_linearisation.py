@@ -27,16 +27,11 @@ import numpy as np
 from IPython.display import Markdown, display
 
 import tora
-from tora import linear
+from tora import fmt, linear
 
 cfg = tora.Config()
 a = linear.analyze(cfg)
 plt.rcParams["figure.dpi"] = 80
-
-
-def cplx(ps):
-    return ", ".join(f"{re:.4g} {im:+.4g}j" for re, im in ps)
-
 
 # %% [markdown]
 # ## About `x = 0`
@@ -48,8 +43,11 @@ A = np.array(a["plant"]["A"])
 print("A =\n", np.array2string(A, precision=4, suppress_small=True))
 print("B_u =", np.array2string(np.array(a["plant"]["B_u"]), precision=4))
 print("B_w =\n", np.array(a["plant"]["B_w"]))
-print("open-loop poles:", cplx(a["plant"]["open_loop_poles"]))
-print(f"omega_n = {a['plant']['omega_n']:.4f} rad/s, damping 0 (undamped spring-mass + free rotor)")
+print("open-loop poles:", fmt.poles(a["plant"]["open_loop_poles"]))
+print(
+    f"omega_n = {fmt.value(a['plant']['omega_n'], 'rad/s', 5)}, damping 0 "
+    "(undamped spring-mass + free rotor)"
+)
 print("controllability rank (torque):", a["plant"]["ctrb"]["rank"])
 
 # %% [markdown]
@@ -58,10 +56,7 @@ print("controllability rank (torque):", a["plant"]["ctrb"]["rank"])
 # observable (rank of `ct.obsv`, 4 = observable):
 
 # %%
-display(Markdown(
-    "| measured output | obsv rank |\n| --- | --- |\n"
-    + "\n".join(f"| {k} | {v} |" for k, v in a["plant"]["obsv_rank"].items())
-))  # fmt: skip
+display(Markdown(fmt.table_md(a["plant"]["obsv_rank"].items(), ("measured output", "obsv rank"))))
 
 # %% [markdown]
 # The rotor angle `x3` alone makes the linearisation observable (the cart drives `theta''`
@@ -76,21 +71,27 @@ display(Markdown(
 
 # %%
 rows = a["angles"]
-display(Markdown(
-    "| theta (rad) | cart frequency (rad/s) | b1 | x1 -> x4' coupling | ctrb rank | analytic rank |\n"
-    "| --- | --- | --- | --- | --- | --- |\n"
-    + "\n".join(
-        f"| {r['theta']:.4f} | {r['cart_frequency']:.4f} | {r['b1']:.3g} | "
-        f"{r['coupling_x1_to_x4dot']:.4g} | {r['ctrb']['rank']} | {r['ctrb_rank_analytic']} |"
+display(Markdown(fmt.table_md(
+    [
+        (fmt.value(r["theta"], digits=4), fmt.value(r["cart_frequency"], digits=5), r["b1"],
+         fmt.value(r["coupling_x1_to_x4dot"], digits=4), r["ctrb"]["rank"],
+         r["ctrb_rank_analytic"])
         for r in rows
-    )
+    ],
+    ("theta (rad)", "cart frequency (rad/s)", "b1", "x1 -> x4' coupling", "ctrb rank",
+     "analytic rank"),
+)))  # fmt: skip
+lowest = min(rows, key=lambda r: r["ctrb"]["rank"])
+display(Markdown(
+    f"Lowest rank: {lowest['ctrb']['rank']} (analytic {lowest['ctrb_rank_analytic']}) at "
+    f"theta = {fmt.value(lowest['theta'], 'rad', 4)}, where b1 = {fmt.value(lowest['b1'])}."
 ))  # fmt: skip
 
 # %% [markdown]
 # The cart frequency barely changes with `theta`, but the torque's grip on the cart does:
 # `b1` and the cart-to-rotor coupling scale with `cos(theta)`. At `theta = pi/2` the arm is
-# perpendicular to the cart's motion, both vanish, the rank drops to 2 and the cart mode
-# is uncontrollable through the rotor (to first order). The smallest singular value of the
+# perpendicular to the cart's motion, both vanish, the rank drops (above) and the cart
+# mode is uncontrollable through the rotor (to first order). The smallest singular value of the
 # controllability matrix over `theta` shows how the grip fades:
 
 # %%

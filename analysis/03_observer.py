@@ -28,7 +28,7 @@ import numpy as np
 from IPython.display import Markdown, display
 
 import tora
-from tora import linear
+from tora import fmt, linear
 from tora.metrics import metrics, residual
 from tora.observer import observers
 from tora.scenarios import run_batch
@@ -36,15 +36,15 @@ from tora.scenarios import run_batch
 cfg = tora.Config()
 plt.rcParams["figure.dpi"] = 80
 rows = linear.observer_analysis(cfg)
-display(Markdown(
-    "| instance | poles | wn (rad/s) | zeta | 2 % time, envelope (s) | 2 % time, response (s) |"
-    "\n| --- | --- | --- | --- | --- | --- |\n"
-    + "\n".join(
-        f"| {r['axis']} | {', '.join(f'{re:.3g} {im:+.3g}j' for re, im in r['poles'])} | "
-        f"{r['wn'][0]:.3f} | {r['zeta'][0]:.3f} | {r['t2_envelope']:.3f} | {r['t2_response']:.3f} |"
+display(Markdown(fmt.table_md(
+    [
+        (r["axis"], fmt.poles(r["poles"], 3), r["wn"][0], r["zeta"][0],
+         fmt.value(r["t2_envelope"], digits=4), fmt.value(r["t2_response"], digits=4))
         for r in rows
-    )
-))  # fmt: skip
+    ],
+    ("instance", "poles", "wn (rad/s)", "zeta", "2 % time, envelope (s)",
+     "2 % time, response (s)"),
+)))  # fmt: skip
 
 # %% [markdown]
 # "Envelope" is `ln(50) / min |Re p|`; "response" is the 2 % settling time of the predicted
@@ -58,30 +58,28 @@ display(Markdown(
 
 # %%
 w = np.logspace(-1, 2, 400)
-fig, ax = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
-for obs in observers(cfg):
-    resp = ct.frequency_response(obs.disturbance_to_estimate(), w)
-    h = np.ravel(resp.complex)
-    ax[0].semilogx(w, 20 * np.log10(np.abs(h)), label=f"{obs.name}: K = {obs.K}")
-    ax[1].semilogx(w, np.degrees(np.angle(h)))
-for axis in ax:
-    for f in (1.0, 2.0, 3.0):
-        axis.axvline(f, color="k", lw=0.5, ls=":")
-ax[0].set(ylabel="|H| (dB)", title="disturbance to estimate")
-ax[0].legend()
-ax[1].set(xlabel="frequency (rad/s)", ylabel="phase (deg)")
-plt.tight_layout()
+obs = observers(cfg)
+bode = ct.bode_plot(
+    [o.disturbance_to_estimate() for o in obs], w, dB=True, deg=True,
+    label=[f"{o.name}: K = {o.K}" for o in obs], title="disturbance to estimate w -> w_hat",
+    wrap_phase=True,
+)  # fmt: skip
+marks = (1.0, cfg.observer.omega, 3.0)  # rad/s: the exosystem's frequency and two others
+for axis in bode.axes.flat:
+    for f in marks:
+        axis.axvline(f, color="k", lw=0.8, ls="--", alpha=0.6)
+bode.figure.set_size_inches(8, 5)
 plt.show()
 
 # %%
-display(Markdown(
-    "| instance | |H| at 1 | |H| at 2 | |H| at 3 rad/s | phase at 1 / 2 / 3 (deg) |\n| --- | --- | --- | --- | --- |\n"
-    + "\n".join(
-        f"| {r['axis']} | {r['H']['1']['mag']:.4f} | {r['H']['2']['mag']:.4f} | {r['H']['3']['mag']:.4f} | "
-        f"{r['H']['1']['phase_deg']:.2f} / {r['H']['2']['phase_deg']:.2f} / {r['H']['3']['phase_deg']:.2f} |"
+display(Markdown(fmt.table_md(
+    [
+        (r["axis"], *(fmt.value(r["H"][k]["mag"], digits=5) for k in ("1", "2", "3")),
+         " / ".join(fmt.value(r["H"][k]["phase_deg"], digits=3) for k in ("1", "2", "3")))
         for r in rows
-    )
-))  # fmt: skip
+    ],
+    ("instance", "|H| at 1", "|H| at 2", "|H| at 3 rad/s", "phase at 1 / 2 / 3 (deg)"),
+)))  # fmt: skip
 
 # %% [markdown]
 # ## Linear prediction against the nonlinear simulation (`dosmc-single`)
@@ -89,6 +87,7 @@ display(Markdown(
 # %%
 res = tora.run_scenario("dosmc-single", cfg)
 fig, ax = plt.subplots(2, 2, figsize=(11, 5), sharex=True)
+gap = {}  # max |simulated - linear| per instance
 for j, axis in enumerate(("x", "theta")):
     sim = res[f"w_{axis}"] - res[f"w_hat_{axis}"]
     lin = linear.estimation_error_linear(cfg, axis, res.t)
@@ -98,19 +97,23 @@ for j, axis in enumerate(("x", "theta")):
     ax[0, j].legend()
     ax[1, j].plot(res.t, sim - lin)
     ax[1, j].set(xlabel="t (s)", ylabel="simulated - linear")
-    print(f"{axis}: max |e_w| {np.max(np.abs(sim)):.3g}, max |simulated - linear| "
-          f"{np.max(np.abs(sim - lin)):.2g}")  # fmt: skip
+    gap[axis] = np.max(np.abs(sim - lin))
+    print(f"{axis}: max |e_w| {fmt.value(np.max(np.abs(sim)))}, max |simulated - linear| "
+          f"{fmt.value(gap[axis])}")  # fmt: skip
 plt.tight_layout()
 plt.show()
 m = metrics(res)
 print(
-    f"simulated 2 % times: {m['settling_time_ew_x']:.3f} s (x), {m['settling_time_ew_theta']:.3f} s (theta)"
+    f"simulated 2 % times: {fmt.seconds(m['settling_time_ew_x'], 4)} (x), "
+    f"{fmt.seconds(m['settling_time_ew_theta'], 4)} (theta)"
 )
+display(Markdown(
+    f"They coincide to {fmt.value(max(gap.values()), digits=2)} at most, the interpolation "
+    f"error of `ct.forced_response` on the {fmt.value(1000 * cfg.sim.dt_out)} ms output grid: "
+    "the observer is exactly Chen's, and the closed loop does not affect it."
+))  # fmt: skip
 
 # %% [markdown]
-# They coincide to about `1e-7`, the interpolation error of `ct.forced_response` on the
-# 1 ms output grid: the observer is exactly Chen's, and the closed loop does not affect it.
-#
 # ## A disturbance at another frequency
 #
 # The true disturbance at 1 or 3 rad/s while the exosystem assumes 2 rad/s: the error no
@@ -129,17 +132,20 @@ for c, r in zip(cfgs, runs, strict=True):
         err = r[f"w_{axis}"] - r[f"w_hat_{axis}"]
         pred = linear.mismatch_error_amplitude(c, axis, f)
         meas = residual(r.t, err, window=4 * math.pi / f)
-        lines.append(f"| {f:g} | {axis} | {pred:.6f} | {meas:.6f} | {meas / pred - 1:+.1e} |")
+        lines.append((f, axis, fmt.value(pred, digits=6), fmt.value(meas, digits=6),
+                      f"{meas / pred - 1:+.1e}"))  # fmt: skip
         ax[j].plot(r.t, err, label=f"{f:g} rad/s")
         ax[j].axhline(pred, color="k", lw=0.5, ls=":")
-        ax[j].set(title=f"e_w{axis}, exosystem at {c.observer.omega:g} rad/s", xlabel="t (s)")
+        ax[j].set(title=f"e_w{axis}, exosystem at {fmt.value(c.observer.omega, 'rad/s')}",
+                  xlabel="t (s)")  # fmt: skip
         ax[j].legend()
 plt.tight_layout()
 plt.show()
-display(Markdown(
-    "| true frequency (rad/s) | instance | predicted amplitude | simulated | relative difference |\n"
-    "| --- | --- | --- | --- | --- |\n" + "\n".join(lines)
-))  # fmt: skip
+display(Markdown(fmt.table_md(
+    lines,
+    ("true frequency (rad/s)", "instance", "predicted amplitude", "simulated",
+     "relative difference"),
+)))  # fmt: skip
 m1, m3 = (metrics(r) for r in runs)
-print(f"dosmc-single residual theta: {m1['residual_theta']:.3g} rad at 1 rad/s, "
-      f"{m3['residual_theta']:.3g} rad at 3 rad/s")  # fmt: skip
+print(f"dosmc-single residual theta: {fmt.value(m1['residual_theta'], 'rad')} at 1 rad/s, "
+      f"{fmt.value(m3['residual_theta'], 'rad')} at 3 rad/s")  # fmt: skip

@@ -16,89 +16,99 @@
 # Each claim P1-P9 of `docs/readings.md` in measurable form: the paper's words, the metric,
 # the measured value, the verdict and its reason. Everything below is read from
 # `tora/claims.toml` and computed by `tora.claims.evaluate_claims`, the same code the tests
-# assert on; nothing is typed here.
+# assert on; nothing is typed here. In the report the claims are evaluated once per build
+# (the build passes its record, also saved as `metrics.json`, in `$TORA_REPORT_RECORD`), and
+# this table and the summary at the top of the page are rendered by the same functions
+# (`tora.fmt.claims_detail_html`, `tora.fmt.claims_summary_html`).
+#
+# ## Claim by claim
 
 # %%
-import html
+import json
+import os
+from pathlib import Path
 
+import matplotlib.pyplot as plt
 from IPython.display import HTML, Markdown, display
 
 import tora
-from tora.claims import evaluate_claims, format_value
+from tora import figures, fmt
+from tora.claims import _random_initial_states, evaluate_claims
 from tora.provenance import provenance
 
 cfg = tora.Config()
-claims = evaluate_claims(cfg)
+plt.rcParams["figure.dpi"] = 80
+if os.environ.get("TORA_REPORT_RECORD"):  # the report's build: its one evaluation
+    record = json.loads(Path(os.environ["TORA_REPORT_RECORD"]).read_text())
+    claims, prov = record["claims"], record["provenance"]
+else:  # this notebook on its own
+    claims, prov = evaluate_claims(cfg), provenance(cfg)
+by_id = {c["id"]: c for c in claims}
+display(HTML(fmt.claims_detail_html(claims)))
+display(Markdown(f"Verdicts: {fmt.verdict_counts(claims)}."))
 
-
-fmt = format_value
-
-
-COLOURS = {
-    "reproduced": "#e3f4e1",
-    "partly reproduced": "#fff3cd",
-    "not reproduced": "#f8d7da",
-    "not measured yet": "#eeeeee",
-}
-
-
-def esc(value):
-    return html.escape(str(value))
-
-
-def measured_html(value):
-    """The measured value; a claim measured in parts lists each part with its verdict."""
-    if isinstance(value, list) and value and all(isinstance(v, dict) for v in value):
-        items = "".join(
-            f"<li><b>{esc(v.get('claim', ''))}</b> {esc(v.get('text', ''))}: "
-            f'<span style="background:{COLOURS.get(v.get("verdict"), "#fff")}">'
-            f"{esc(v.get('verdict', ''))}</span>. {esc(v.get('metric', ''))}. "
-            f"Measured: {esc(fmt(v.get('measured')))}. {esc(v.get('reason', ''))}</li>"
-            for v in value
-        )
-        return f"<ul>{items}</ul>"
-    return esc(fmt(value))
-
-
-head = ("claim", "the paper's words", "our metric", "measured", "verdict", "reason")
-rows = []
-for c in claims:
-    metric = (
-        f"{esc(c['metric'])}; comparison {esc(c['comparison'])}"
-        f"{'' if c['paper_value'] is None else ', paper value ' + esc(fmt(c['paper_value']))}; "
-        f"tolerance {esc(fmt(c['tolerance']))} ({esc(c['tolerance_reason'])}); "
-        f"scenarios: {esc(', '.join(c['scenarios']))}"
-    )
-    cells = (
-        f"<b>{esc(c['id'])}</b><br>{esc(c['where'])}<br><small>{esc(c['source'])}</small>",
-        f"&ldquo;{esc(c.get('paper_words') or c['claim'])}&rdquo;",
-        metric,
-        measured_html(c["measured"]),
-        f'<span style="background:{COLOURS.get(c["verdict"], "#fff")}">{esc(c["verdict"])}</span>',
-        esc(c["reason"]),
-    )
-    rows.append(
-        "<tr>"
-        + "".join(f'<td style="vertical-align:top;text-align:left">{x}</td>' for x in cells)
-        + "</tr>"
-    )
-display(
-    HTML(
-        '<table class="tora-claims" style="table-layout:fixed;width:100%">'
-        + "".join(f'<col style="width:{w}%">' for w in (8, 17, 20, 28, 9, 18))
-        + "<tr>"
-        + "".join(f'<th style="text-align:left">{h}</th>' for h in head)
-        + "</tr>"
-        + "".join(rows)
-        + "</table>"
-    )
-)
+# %% [markdown]
+# ## P7: the runs from random initial states
+#
+# Claim P7's seeded random initial states (`claims.toml`: seed, number of runs, ranges of
+# `x1(0)` and `theta(0)`) under the separate laws and under the single law, overlaid (thin),
+# with the nominal run from the paper's initial state (black). The separate laws are judged
+# by P1's settling limit (red line); the single law by whether its last 2 s end near the
+# nominal run's, whatever the start (right: the last 2 s).
 
 # %%
-counts = {}
-for c in claims:
-    counts[c["verdict"]] = counts.get(c["verdict"], 0) + 1
-display(Markdown("Verdicts: " + ", ".join(f"**{n}** {v}" for v, n in counts.items()) + "."))
+p7 = by_id["P7"]
+x0 = _random_initial_states(p7)
+names = ("dosmc-separate", "dosmc-single")
+batches = {n: tora.run_batch(n, x0=x0, config=cfg) for n in names}
+nominal = {n: tora.run_scenario(n, cfg) for n in names}
+limit = by_id["P1"]["paper_value"] + by_id["P1"]["tolerance"]
+p7m = p7["measured"] or {}
+n_runs = len(x0)
+titles = {
+    "dosmc-separate": f"separate laws: {round(p7m.get('separate_meets_P1', 0) * n_runs)}/"
+    f"{n_runs} settle within {fmt.seconds(limit)}",
+    "dosmc-single": f"single law: {round(p7m.get('single_forgets_x0', 0) * n_runs)}/{n_runs} "
+    f"end within {100 * p7['tolerance']:.0f} % of the nominal residual",
+}
+fig, axes = plt.subplots(2, 3, figsize=(14, 6.5), sharex="col")
+stopped = {}
+for row, (sig, unit) in enumerate((("x1", "m"), ("theta", "rad"))):
+    for col, (name, tail) in enumerate(
+        (("dosmc-separate", False), ("dosmc-single", False), ("dosmc-single", True))
+    ):
+        ax = axes[row, col]
+        good = [r for r in batches[name] if isinstance(r, tora.Result)]
+        stopped[name] = n_runs - len(good)
+        for r in good:
+            keep = r.t >= r.t[-1] - 2.0 if tail else slice(None)
+            ax.plot(r.t[keep], figures.plotted_signal(r, sig)[keep], lw=0.6, alpha=0.55)
+        nom = nominal[name]
+        keep = nom.t >= nom.t[-1] - 2.0 if tail else slice(None)
+        ax.plot(nom.t[keep], figures.plotted_signal(nom, sig)[keep], color="k", lw=1.6,
+                label="nominal x(0)")  # fmt: skip
+        if name == "dosmc-separate":
+            ax.axvline(limit, color=figures.ROTOR, lw=1, label=f"P1 limit {fmt.seconds(limit)}")
+        ax.set(ylabel=f"{sig} ({unit})" if col == 0 else None)
+        if row == 0:
+            ax.set_title("single law, the last 2 s" if tail else titles[name], fontsize=9)
+        else:
+            ax.set_xlabel("t (s)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="upper right")
+fig.tora_alt = (
+    f"Claim P7: x1 (top) and theta (bottom) of {n_runs} runs from random initial states "
+    f"overlaid, with the nominal run; left, {titles['dosmc-separate']}; middle, "
+    f"{titles['dosmc-single']}; right, the single law's last 2 s."
+)
+fig.tight_layout()
+plt.show()
+display(Markdown(
+    f"Verdict of P7: **{p7['verdict']}**: {p7['reason']}."
+    + "".join(
+        f" {k} of the runs of `{n}` stopped before the horizon." for n, k in stopped.items() if k
+    )
+))  # fmt: skip
 
 # %% [markdown]
 # ## Provenance
@@ -107,10 +117,4 @@ display(Markdown("Verdicts: " + ", ".join(f"**{n}** {v}" for v, n in counts.item
 # `metrics.json`, with every scenario's metrics and every claim's verdict).
 
 # %%
-prov = provenance(cfg)
-prov.pop("build_time")  # the page's build time is in the first section
-display(
-    Markdown(
-        "| item | value |\n|---|---|\n" + "\n".join(f"| {k} | `{v}` |" for k, v in prov.items())
-    )
-)
+display(HTML(fmt.provenance_html({k: v for k, v in prov.items() if k != "build_time"})))

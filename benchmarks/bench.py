@@ -119,7 +119,7 @@ def closed_loop(pr: Prepared, compiled: bool = True) -> Callable:
 
     def rhs(t: float, X: np.ndarray, dX: np.ndarray) -> None:
         w_x, w_th = dist(t, pr.p)
-        dX[:] = fn(t, X, w_x, w_th, pr.p, pr.p_law, nz)[0]
+        dX[:] = fn(t, X, w_x, w_th, pr.p, pr.p_law, nz, 0.0)[0]
 
     return rhs
 
@@ -456,6 +456,112 @@ def python_control_target(rows: list[dict], phi: float, need: float) -> tuple[bo
         f"{ratio:.0f}x vs {best['method']} rtol={best['rtol']:g} ({fmt_t(best['time_s'])}, "
         f"err {max(best['err_x1'], best['err_theta']):.1e}), {note}"
     )
+
+
+# --- sweeps (tora.sweep) -----------------------------------------------------------------
+SWEEP_POINTS = 2000  # throughput rows: local threads against a LocalCluster of 2 workers
+SWEEP_RSS_POINTS = 10_000  # peak RSS of a metrics-only sweep, in a fresh process
+SWEEP_T_FINAL = 2.0  # s, horizon of the sweep rows (dt and dt_out of the scenario)
+SWEEP_RATIO_TARGET = 0.85  # Dask throughput / local throughput on the same 2 cores
+SWEEP_RSS_TARGET_MB = 500.0
+
+_SWEEP_RSS_CODE = """
+import json, resource, sys
+import tora.sweep as sw
+ds = sw.sweep(json.loads(sys.argv[1]), progress=False)
+rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+print(json.dumps({"maxrss_mb": rss, "points": int(ds.attrs["n_points"])}))
+"""
+
+
+def _sweep_study(n: int, t_final: float) -> dict[str, Any]:
+    return {
+        "scenario": SCENARIO,
+        "set": {"sim.t_final": t_final},
+        "random": {
+            "n": n,
+            "seed": 0,
+            "initial.x1": {"uniform": [0.05, 0.15]},
+            "initial.x3": {"uniform": [0.1, 0.4]},
+        },
+    }
+
+
+def _sweep_rss(n: int, t_final: float) -> float:
+    out = subprocess.run(
+        [sys.executable, "-c", _SWEEP_RSS_CODE, json.dumps(_sweep_study(n, t_final))],
+        capture_output=True, text=True, check=True,
+    )  # fmt: skip
+    return json.loads(out.stdout)["maxrss_mb"]
+
+
+def sweep_rows(quick: bool, say: Callable[[str], None]) -> tuple[dict[str, Any], list]:
+    """Sweep throughput, local against Dask (2 single-thread workers), and the peak RSS of
+    a metrics-only sweep of :data:`SWEEP_RSS_POINTS` points (a fresh process)."""
+    import tora.sweep as sw
+
+    n = 200 if quick else SWEEP_POINTS
+    n_rss = 1000 if quick else SWEEP_RSS_POINTS
+    t_final = 0.5 if quick else SWEEP_T_FINAL
+    study = _sweep_study(n, t_final)
+    sw.sweep(_sweep_study(4, 0.01), progress=False)  # kernel loaded
+    t0 = time.perf_counter()
+    local = sw.sweep(study, progress=False)
+    t_local = time.perf_counter() - t0
+    out: dict[str, Any] = {"points": n, "t_final": t_final, "local_s": t_local}
+    try:
+        from distributed import LocalCluster
+    except ImportError:
+        LocalCluster = None
+    if LocalCluster is not None:
+        with LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+            dashboard_address=None,
+        ) as cluster:  # fmt: skip
+            address = cluster.scheduler_address
+            sw.sweep(_sweep_study(8, 0.01), scheduler=address, progress=False)  # workers warm
+            t0 = time.perf_counter()
+            remote = sw.sweep(study, scheduler=address, progress=False)
+            out["dask_s"] = time.perf_counter() - t0
+        out["identical"] = all(
+            local[v].values.tobytes() == remote[v].values.tobytes() for v in local.data_vars
+        )
+        out["ratio"] = t_local / out["dask_s"]  # throughput of Dask / local
+    out["rss_points"] = n_rss
+    out["rss_baseline_mb"] = _sweep_rss(10, t_final)
+    out["rss_mb"] = _sweep_rss(n_rss, t_final)
+    say(f"## Sweeps ({n} points of {t_final:g} s, random design)")
+    say()
+    rows = [["local, 2 threads", fmt_t(t_local), f"{n / t_local:.0f}", "", ""]]
+    if "dask_s" in out:
+        rows.append(["Dask LocalCluster, 2 workers x 1 thread", fmt_t(out["dask_s"]),
+                     f"{n / out['dask_s']:.0f}", f"{out['ratio']:.0%}", str(out["identical"])])  # fmt: skip
+    say(table(["engine", "wall", "points/s", "Dask/local", "identical"], rows))
+    say()
+    say(
+        f"Peak RSS of a metrics-only sweep of {n_rss} points: {out['rss_mb']:.0f} MB "
+        f"(10 points: {out['rss_baseline_mb']:.0f} MB)."
+    )
+    say()
+    targets = [
+        (
+            f"{n_rss} point metrics-only sweep: peak RSS <= {SWEEP_RSS_TARGET_MB:g} MB",
+            out["rss_mb"] <= SWEEP_RSS_TARGET_MB,
+            f"{out['rss_mb']:.0f} MB (10 points: {out['rss_baseline_mb']:.0f} MB)",
+        )
+    ]
+    if "dask_s" in out:
+        targets.append(
+            (
+                f"sweep on Dask (2 x 1 thread) >= {SWEEP_RATIO_TARGET:.0%} of the local "
+                "throughput, identical results",
+                out["ratio"] >= SWEEP_RATIO_TARGET and out["identical"],
+                f"{out['ratio']:.0%} ({fmt_t(out['dask_s'])} vs {fmt_t(t_local)})",
+            )
+        )
+    else:
+        targets.append(("sweep on Dask", False, "not measured: pip install 'tora[cluster]'"))
+    return out, targets
 
 
 # --- the suite ---------------------------------------------------------------------------
@@ -823,6 +929,8 @@ def main(argv: list[str] | None = None) -> int:
     )
     acc_ok = max(e_ours) <= TOL and max(e_ours_bl) <= TOL
     targets.append((f"accuracy: tora at dt vs dt/2 within {TOL:g} m / rad", acc_ok, f"x1 {e_ours[0]:.1e} m, theta {e_ours[1]:.1e} rad (boundary layer: {e_ours_bl[0]:.1e}, {e_ours_bl[1]:.1e})"))  # fmt: skip
+    res["sweep"], sweep_targets = sweep_rows(quick, say)
+    targets += sweep_targets
     say("## Targets")
     say()
     say(table(["target", "result", "measured"], [[n, "PASS" if ok else "FAIL", d] for n, ok, d in targets]))  # fmt: skip

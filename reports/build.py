@@ -1,12 +1,18 @@
 """Build the HTML report: ``python reports/build.py`` (``nox -s report`` runs it).
 
-Steps: every ``analysis/[0-9][0-9]_*.py`` (jupytext percent format), in order, is executed
-with nbclient on the ``tora-report`` kernel; volatile metadata (cell ids, execution
-timings, figure metadata) is stripped; the notebooks are joined behind a first section
-(provenance and the claims summary, from :mod:`tora.claims`) and rendered by nbconvert
-into one page, ``index.html``, whose code cells are folded but can be opened. MathJax is
-copied beside it, so the folder opens offline. ``metrics.json`` holds the provenance,
-every scenario's metrics and every claim's verdict.
+Steps: the claims are evaluated once (:mod:`tora.claims`) into the record that becomes
+``metrics.json`` (the provenance, every scenario's metrics and every claim's verdict); every
+``analysis/[0-9][0-9]_*.py`` (jupytext percent format), in order, is executed with nbclient
+on the ``tora-report`` kernel, which finds that record at ``$TORA_REPORT_RECORD`` (the
+claims notebook renders it instead of evaluating the claims again); volatile metadata (cell
+ids, execution timings, figure metadata but the alt text) is stripped; the notebooks are
+joined behind a first section (contents, provenance and the claims summary) and rendered by
+nbconvert into one page, ``index.html``, whose code cells are folded but can be opened.
+The claims are rendered by :mod:`tora.fmt` for the summary and the claims notebook alike.
+Every figure carries an alt text: the kernel's IPython startup file (in the build's
+``IPYTHONDIR``) attaches :func:`tora.figures.alt_text` to each figure it shows, and a
+figure without one is described by its notebook and section. The contents list every
+notebook and its sections. MathJax is copied beside the page, so the folder opens offline.
 
 The build happens in a temporary folder beside the output folder,
 ``.build-tmp-<pid>-<random>/``, that replaces the output folder only when everything
@@ -239,7 +245,8 @@ def ensure_kernel(name: str, spec_root: Path) -> dict[str, str]:
 
 
 def strip(nb: Any) -> Any:
-    """Remove what changes from one execution to the next (ids, timings, figure metadata)."""
+    """Remove what changes from one execution to the next (ids, timings, figure metadata);
+    an output's ``alt`` text is kept."""
     # cell ids are random: drop them here, the joined notebook numbers its cells
     keep_nb = {"title"}
     nb.metadata = {k: v for k, v in nb.metadata.items() if k in keep_nb}
@@ -251,7 +258,8 @@ def strip(nb: Any) -> Any:
             cell.outputs = _coalesce_streams(cell.outputs)
             for out in cell.outputs:
                 if "metadata" in out:
-                    out.metadata = {}
+                    alt = out.metadata.get("alt")
+                    out.metadata = {"alt": alt} if isinstance(alt, str) and alt else {}
                 if "execution_count" in out:
                     out.execution_count = None
     return nb
@@ -375,83 +383,145 @@ def execute(path: Path, kernel: str) -> Any:
     return strip(nb)
 
 
+# --- alt text -----------------------------------------------------------------------------
+# The kernel runs this at start (IPython startup file): every figure that matplotlib's inline
+# backend shows gets ``alt`` metadata from tora.figures.alt_text (its titles, labels, legend).
+ALT_STARTUP = """\
+def _tora_alt_text():
+    import matplotlib_inline.backend_inline as backend  # ipykernel's inline backend
+
+    from tora.figures import alt_text
+
+    fetch = backend._fetch_figure_metadata
+
+    def fetch_with_alt(fig):
+        md = dict(fetch(fig) or {})
+        alt = alt_text(fig)
+        if alt:
+            md["alt"] = alt
+        return md or None
+
+    backend._fetch_figure_metadata = fetch_with_alt
+
+
+_tora_alt_text()
+del _tora_alt_text
+"""
+
+
+def ipython_dir(root: Path) -> Path:
+    """An ``IPYTHONDIR`` whose startup file attaches alt text to figures (:data:`ALT_STARTUP`)."""
+    startup = root / "profile_default" / "startup"
+    startup.mkdir(parents=True)
+    (startup / "00-tora-alt-text.py").write_text(ALT_STARTUP)
+    return root
+
+
+def describe_images(nb: Any, title: str) -> int:
+    """Give every image output without an alt text one naming its notebook and section.
+    Returns how many were described so."""
+    section, n = "", 0
+    for cell in nb.cells:
+        if cell.cell_type == "markdown":
+            heads = [
+                ln.lstrip("#").strip() for ln in cell.source.splitlines() if ln.startswith("#")
+            ]
+            section = heads[-1] if heads else section
+            continue
+        for out in cell.get("outputs", []):
+            data = out.get("data", {})
+            if any(k.startswith("image/") for k in data) and not out.get("metadata", {}).get("alt"):
+                where = f"section {section!r} of " if section and section != title else ""
+                out.setdefault("metadata", {})["alt"] = f"A plot in {where}{title!r}"
+                n += 1
+    return n
+
+
 # --- the first section -------------------------------------------------------------------
-def _fmt(v: Any) -> str:
-    from tora.claims import format_value
-
-    return format_value(v, sep=", ")
+TOC_PLACEHOLDER = '<nav id="tora-toc"></nav>'
 
 
-def _short(v: Any, limit: int = 200) -> str:
-    text = _fmt(v)
-    return text if len(text) <= limit else "several values: see the claims section"
+def intro_html(prov: dict[str, Any], claims: list[dict[str, Any]]) -> str:
+    """HTML of the first section: title, contents (filled in by :func:`add_contents`),
+    provenance and the claims summary (:func:`tora.fmt.claims_summary_html`)."""
+    from tora import fmt
 
-
-VERDICT_CLASS = {
-    "reproduced": "v-ok",
-    "partly reproduced": "v-partly",
-    "not reproduced": "v-no",
-    "not measured yet": "v-none",
-}
-
-
-def intro_html(prov: dict[str, Any], claims: list[dict[str, Any]], toc: list[tuple]) -> str:
-    """HTML of the first section: title, provenance, the claims summary, contents."""
-    e = html.escape
-    rows = []
-    labels = {
-        "git_commit": "git commit",
-        "git_dirty": "uncommitted changes",
-        "python": "Python",
-        "config_hash": "config hash",
-        "dt": "integration step dt (s)",
-        "t_final": "horizon (s)",
-        "build_time": "built (UTC)",
-    }
-    for key, value in prov.items():
-        text = e(_fmt(value))
-        if key == "build_time":
-            text = f'<span class="build-time">{text}</span>'
-        rows.append(f"<tr><th>{e(labels.get(key, key))}</th><td><code>{text}</code></td></tr>")
-    prov_table = '<table class="tora-prov">' + "".join(rows) + "</table>"
-    crow = []
-    for c in claims:
-        verdict = c.get("verdict", "not measured yet")
-        crow.append(
-            "<tr>"
-            f"<td><b>{e(str(c.get('id')))}</b></td>"
-            f"<td>{e(str(c.get('where', '')))}</td>"
-            f"<td>{e(str(c.get('claim', '')))}</td>"
-            f'<td class="{VERDICT_CLASS.get(verdict, "v-none")}">{e(verdict)}</td>'
-            f"<td>{e(_short(c.get('measured')))}</td>"
-            "</tr>"
-        )
-    counts: dict[str, int] = {}
-    for c in claims:
-        counts[c.get("verdict", "?")] = counts.get(c.get("verdict", "?"), 0) + 1
-    summary = ", ".join(f"{n} {v}" for v, n in counts.items())
-    claims_table = (
-        '<table class="tora-claims"><tr><th>id</th><th>where</th><th>the paper says</th>'
-        "<th>verdict</th><th>measured</th></tr>" + "".join(crow) + "</table>"
-    )
-    items = "".join(f'<li><a href="#{e(anchor)}">{e(title)}</a></li>' for anchor, title in toc)
     return f"""<h1 id="tora-report">TORA: a reproduction of "Disturbance Observer-Based Sliding Mode
 Control of TORA System for Floating Wind Turbines"</h1>
 <p>Every figure and number on this page was computed by the <code>tora</code> package when the
 page was built (<code>nox -s report</code>); nothing is copied from the paper except its words,
 which are quoted. Code cells are folded: open "code" above a result to read it, or use the
 button at the top right.</p>
+<h2 id="contents">Contents</h2>
+{TOC_PLACEHOLDER}
 <h2 id="provenance">Provenance</h2>
-{prov_table}
+{fmt.provenance_html(prov)}
 <p>The same record, with every scenario's metrics and every claim's verdict, is in
 <a href="metrics.json">metrics.json</a> beside this page.</p>
 <h2 id="claims-summary">The paper's claims: summary</h2>
-<p>{e(summary)}. Metrics, tolerances and reasons are in the claims section below; the claims
-are evaluated by <code>tora.claims</code> from the same claims file the tests use.</p>
-{claims_table}
-<h2 id="contents">Contents</h2>
-<ol>{items}</ol>
+<p>{html.escape(fmt.verdict_counts(claims))}. Each claim links to its row in the claims
+section, with the paper's words, the metric, the tolerance and the measured values; the
+claims are evaluated once per build by <code>tora.claims</code>, from the same claims file
+the tests use.</p>
+{fmt.claims_summary_html(claims)}
 """
+
+
+_CONTENTS_RE = re.compile(
+    r'<section class="tora-notebook" id="(?P<sec>[^"]+)">'
+    r'|<h(?P<lvl>[12]) id="(?P<id>[^"]+)"(?P<attrs>[^>]*)>(?P<body>.*?)</h(?P=lvl)>',
+    re.S,
+)
+_ANCHOR_LINK_RE = re.compile(r'<a class="anchor-link"[^>]*>.*?</a>', re.S)
+
+
+def add_contents(page: str) -> str:
+    """Fill the contents (:data:`TOC_PLACEHOLDER`): the first section's headings, then each
+    notebook (its ``<section>``) with its ``##`` headings. A heading whose id is already
+    taken gets its notebook's id as a prefix (its own anchor link follows)."""
+    seen: set[str] = set()
+    entries: list[tuple[int, str, str]] = []  # (level, anchor, html)
+    section: str | None = None
+
+    def visit(m: re.Match) -> str:
+        nonlocal section
+        if m["sec"]:
+            section = m["sec"]
+            seen.add(section)
+            return m[0]
+        hid, body = html.unescape(m["id"]), m["body"]
+        text = _ANCHOR_LINK_RE.sub("", body).strip()
+        if hid in seen:
+            new = f"{section or 'intro'}-{hid}"
+            body = body.replace(f'href="#{m["id"]}"', f'href="#{html.escape(new)}"')
+            hid = new
+        seen.add(hid)
+        if hid != "contents":
+            if m["lvl"] == "1" and section is not None:
+                entries.append((1, section, text))
+            elif m["lvl"] == "2":
+                entries.append((2 if section is not None else 1, hid, text))
+        lvl = m["lvl"]
+        return f'<h{lvl} id="{html.escape(hid)}"{m["attrs"]}>{body}</h{lvl}>'
+
+    page = _CONTENTS_RE.sub(visit, page)
+    items, open_sub = [], False
+    for level, anchor, text in entries:
+        link = f'<a href="#{html.escape(anchor)}">{text}</a>'
+        if level == 1:
+            if open_sub:
+                items.append("</ol></li>")
+                open_sub = False
+            items.append(f"<li>{link}")
+            items.append("<ol>")
+            open_sub = True
+        else:
+            items.append(f"<li>{link}</li>")
+    if open_sub:
+        items.append("</ol></li>")
+    toc = '<nav id="tora-toc"><ol>' + "".join(items) + "</ol></nav>"
+    toc = toc.replace("<ol></ol>", "")
+    return page.replace(TOC_PLACEHOLDER, toc, 1)
 
 
 def _slug(text: str) -> str:
@@ -498,8 +568,10 @@ details.tora-code:not([open]) > summary::after { content: " (hidden)"; color: #9
 table.tora-prov th { text-align: left; padding-right: 1em; }
 table.tora-claims td, table.tora-claims th { vertical-align: top; text-align: left !important;
   padding: 3px 8px; border-bottom: 1px solid #ddd; }
-.v-ok { background: #e3f4e1; } .v-partly { background: #fff3cd; }
-.v-no { background: #f8d7da; } .v-none { background: #eeeeee; }
+table.tora-claims-summary td.tora-reason { font-size: 85%; }
+VERDICT_CSS
+tr:target { outline: 2px solid #4c72b0; }
+nav#tora-toc ol { margin: 0.2em 0; } nav#tora-toc > ol > li { margin-top: 0.3em; }
 section.tora-notebook { border-top: 3px solid #4c72b0; margin-top: 3em; }
 </style>
 {% endblock extra_css %}
@@ -517,20 +589,34 @@ all code</button>
 </details>
 {%- endif -%}
 {% endblock input_group %}
+{% block data_png scoped %}
+<div class="jp-RenderedImage jp-OutputArea-output {{ extra_class }}">
+<img src="data:image/png;base64,{{ output.data['image/png'] | escape_html }}"
+{%- set alt = output | get_metadata('alt', 'image/png') %}
+{%- if alt %} alt="{{ alt | escape_html }}"{% endif %}>
+</div>
+{%- endblock data_png %}
 {% block markdowncell scoped %}
 {%- for tag in cell.metadata.get('tags', []) if tag.startswith('tora-section:') -%}
 </section><section class="tora-notebook" id="{{ tag[13:] }}">
 {%- endfor -%}
 {{ super() }}
 {%- endblock markdowncell %}
-""".replace("MATHJAX_FILE", MATHJAX_FILE)
+"""
+
+
+def template() -> str:
+    """The nbconvert template of the page (MathJax file name and verdict colours filled in)."""
+    from tora.fmt import verdict_css
+
+    return TEMPLATE.replace("MATHJAX_FILE", MATHJAX_FILE).replace("VERDICT_CSS", verdict_css())
 
 
 def render(nb: Any, tmpl_dir: Path) -> str:
     from nbconvert import HTMLExporter
 
     tmpl_dir.mkdir(parents=True, exist_ok=True)
-    (tmpl_dir / "tora.html.j2").write_text(TEMPLATE)
+    (tmpl_dir / "tora.html.j2").write_text(template())
     exporter = HTMLExporter(
         template_name="lab",
         extra_template_paths=[str(tmpl_dir)],
@@ -542,22 +628,20 @@ def render(nb: Any, tmpl_dir: Path) -> str:
 
 
 # --- the build ---------------------------------------------------------------------------
-def _claims_module() -> Any:
-    try:
-        from tora import claims as claims_mod
-    except ImportError as exc:  # the claims module is part of the report's contract
-        raise BuildError(f"report: tora.claims cannot be imported: {exc}") from exc
-    return claims_mod
-
-
 def claims_record(config: Any) -> tuple[dict[str, Any], dict[str, Any], list[dict[str, Any]]]:
-    """The provenance, every scenario's metrics and every claim's verdict."""
+    """The provenance, every scenario's metrics and every claim's verdict (evaluated once)."""
+    from tora.claims import all_metrics, evaluate_claims
     from tora.provenance import provenance
+    from tora.runs import Runs
 
-    claims_mod = _claims_module()
     prov = provenance(config)
-    runs = claims_mod.Runs(config)  # each scenario runs once for both
-    return prov, claims_mod.all_metrics(runs=runs), claims_mod.evaluate_claims(runs=runs)
+    runs = Runs(config)  # each scenario runs once for both
+    return prov, all_metrics(runs=runs), evaluate_claims(runs=runs)
+
+
+def record_json(record: dict[str, Any]) -> str:
+    """``metrics.json``'s text: strict JSON (no NaN), keys sorted."""
+    return json.dumps(record, indent=2, sort_keys=True, allow_nan=False, default=_json_default)
 
 
 def build(out: Path, kernel: str = KERNEL, analysis: Path | None = None) -> Path:
@@ -565,13 +649,13 @@ def build(out: Path, kernel: str = KERNEL, analysis: Path | None = None) -> Path
     ``out`` (replaced atomically). Returns ``out``.
 
     Everything is made in ``.<out>-tmp-<pid>-<random>/`` beside ``out``: ``report/``, which
-    becomes ``out``, and ``work/`` (kernel spec, Jupyter runtime files, ``TMPDIR``, template);
-    the folder is removed in all cases, Ctrl-C and SIGTERM included."""
+    becomes ``out``, and ``work/`` (kernel spec, Jupyter runtime files, ``TMPDIR``, template,
+    ``IPYTHONDIR``, the record ``record.json`` the claims notebook reads); the folder is
+    removed in all cases, Ctrl-C and SIGTERM included."""
     import nbformat
 
     from tora.params import Config
 
-    _claims_module()  # fail before executing anything
     paths = notebooks(analysis)
     if not paths:
         where = ANALYSIS if analysis is None else analysis
@@ -594,25 +678,34 @@ def build(out: Path, kernel: str = KERNEL, analysis: Path | None = None) -> Path
             "PYTHONHASHSEED": os.environ.get("PYTHONHASHSEED", "0"),
         }
         env |= ensure_kernel(kernel, work / "kernelspec")
+        env |= {
+            "TORA_REPORT_RECORD": str(work / "record.json"),  # read by the claims notebook
+            "IPYTHONDIR": str(ipython_dir(work / "ipython")),  # figures' alt text
+        }
         with scoped_env(env):
+            print("report: claims and metrics", flush=True)
+            prov, all_metrics, claims = claims_record(config)
+            record = {"provenance": prov, "metrics": all_metrics, "claims": claims}
+            record_text = record_json(record) + "\n"
+            # the notebooks' copy keeps the claims' own key order (metrics.json sorts keys)
+            Path(env["TORA_REPORT_RECORD"]).write_text(
+                json.dumps(record, allow_nan=False, default=_json_default), encoding="utf-8"
+            )
+
             executed = []
             for path in paths:
                 print(f"report: executing {_rel(path)}", flush=True)
                 executed.append((path, execute(path, kernel)))
 
-            print("report: claims and metrics", flush=True)
-            prov, all_metrics, claims = claims_record(config)
-
-            toc, cells = [], []
+            cells = []
             for path, nb in executed:
-                title = _title(nb, path)
+                describe_images(nb, _title(nb, path))
                 anchor = "nb-" + _slug(path.stem)
-                toc.append((anchor, title))
                 start = nbformat.v4.new_markdown_cell(
                     "", metadata={"tags": [f"tora-section:{anchor}"]}
                 )
                 cells += [start, *nb.cells]  # the empty cell opens the notebook's <section>
-            intro = nbformat.v4.new_markdown_cell(intro_html(prov, claims, toc))
+            intro = nbformat.v4.new_markdown_cell(intro_html(prov, claims))
             for i, cell in enumerate([intro, *cells]):
                 cell["id"] = f"cell-{i:04d}"  # sequential: the executed ids are random
             book = nbformat.v4.new_notebook(cells=[intro, *cells])
@@ -621,15 +714,11 @@ def build(out: Path, kernel: str = KERNEL, analysis: Path | None = None) -> Path
         page = page.replace("<main>", "<main><section>", 1).replace(
             "</main>", "</section></main>", 1
         )
+        page = add_contents(page)
         (report / "index.html").write_text(page, encoding="utf-8")
         (report / "mathjax").mkdir()
         shutil.copyfile(mj, report / "mathjax" / MATHJAX_FILE)
-        record = {"provenance": prov, "metrics": all_metrics, "claims": claims}
-        (report / "metrics.json").write_text(
-            json.dumps(record, indent=2, sort_keys=True, allow_nan=False, default=_json_default)
-            + "\n",
-            encoding="utf-8",
-        )
+        (report / "metrics.json").write_text(record_text, encoding="utf-8")
         for name in PRESERVE:  # results other tools write into the folder survive a rebuild
             if (out / name).is_file() and not (report / name).exists():
                 shutil.copy2(out / name, report / name)
@@ -651,15 +740,12 @@ def build(out: Path, kernel: str = KERNEL, analysis: Path | None = None) -> Path
 
 
 def _json_default(obj: Any) -> Any:
-    try:
-        import numpy as np
+    import numpy as np
 
-        if isinstance(obj, np.generic):
-            return obj.item()
-        if isinstance(obj, np.ndarray):
-            return obj.tolist()
-    except ImportError:  # pragma: no cover
-        pass
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
     if isinstance(obj, bytes):
         return base64.b64encode(obj).decode()
     raise TypeError(f"not JSON serialisable: {type(obj).__name__}")

@@ -21,7 +21,10 @@ from tora.result import ResultFileError
         ({"x0": [[0.1, 0, np.nan, 0]]}, "finite"),
         ({"configs": []}, "non-empty sequence"),
         ({"configs": tora.Config()}, "non-empty sequence"),
-        ({"configs": [tora.Config()] * 2, "x0": [[0.1, 0, 0.2, 0]] * 3}, "3 rows but configs has 2"),
+        (
+            {"configs": [tora.Config()] * 2, "x0": [[0.1, 0, 0.2, 0]] * 3},
+            "3 rows but configs has 2",
+        ),
         ({"configs": [tora.Config(), tora.Config().replace(sim={"dt": 5e-5})]}, r"\[sim\] differs"),
     ],
 )
@@ -47,7 +50,7 @@ def test_config_may_be_a_dict():
     assert res.x1[0] == 0.05
     with pytest.raises(tora.ConfigError, match="unknown table"):
         tora.run_scenario("open-loop", {"plnt": {}}, t_final=0.01)
-    with pytest.raises(tora.ConfigError, match="must be a tora.Config"):
+    with pytest.raises(tora.ConfigError, match=r"must be a tora\.Config"):
         tora.run_scenario("open-loop", "plant.m_e=1", t_final=0.01)
 
 

@@ -8,6 +8,7 @@ import pytest
 
 import tora
 from tora import linear
+from tora.laws import surface
 from tora.metrics import residual
 from tora.scenarios import run_batch
 
@@ -79,16 +80,62 @@ def test_frequency_mismatch_error_amplitude_confirmed_by_simulation(paper):
             assert measured == pytest.approx(predicted, rel=1e-3)
 
 
-def test_sliding_dynamics_poles(paper):
+def _reduced_flow(paper, axis, kappa):
+    """Jacobian of the reduced dynamics on ``sigma = 0`` (``w_hat = w``), from the surface
+    function :func:`tora.laws.surface` itself by the implicit function theorem.
+
+    ``pos' = v``, ``q' = pos`` (``q = int pos``) where ``v`` solves ``sigma(pos, v, 0, q) = 0``;
+    ``dv/dpos = -(dsigma/dpos) / (dsigma/dv)``, ``dv/dq = -(dsigma/dq) / (dsigma/dv)``, all by
+    central differences at the origin. The power term ``v^(s/t) / gamma`` becomes
+    ``kappa v / gamma`` by evaluating the surface with ``s = t = 1`` (``kappa = 1``) or with
+    ``gamma = inf`` (``kappa = 0``). States ``(q, pos)`` as in :func:`linear.sliding_dynamics`.
+    """
     s = paper.smc
-    for axis, (ca, cb, cc, gamma) in (
-        ("x", (s.c1, s.c2, s.c3, s.gamma_x)),
-        ("theta", (s.c4, s.c5, s.c6, s.gamma_theta)),
-    ):
-        for kappa in (0.0, 1.0):
-            poles = linear.sliding_dynamics(paper, axis, kappa).poles()
-            expected = np.roots([cb + kappa / gamma, ca, cc])
-            np.testing.assert_allclose(np.sort_complex(poles), np.sort_complex(expected))
+    ca, cb, cc, gamma = (
+        (s.c1, s.c2, s.c3, s.gamma_x) if axis == "x" else (s.c4, s.c5, s.c6, s.gamma_theta)
+    )
+    g = gamma if kappa == 1.0 else math.inf
+
+    def sig(pos, v, q):
+        return surface(pos, v, 0.0, q, ca, cb, cc, g, 1, 1)
+
+    h = 1e-6
+    ds_dpos = (sig(h, 0.0, 0.0) - sig(-h, 0.0, 0.0)) / (2 * h)
+    ds_dv = (sig(0.0, h, 0.0) - sig(0.0, -h, 0.0)) / (2 * h)
+    ds_dq = (sig(0.0, 0.0, h) - sig(0.0, 0.0, -h)) / (2 * h)
+    return np.array([[0.0, 1.0], [-ds_dq / ds_dv, -ds_dpos / ds_dv]])
+
+
+# Poles of the sliding dynamics for the paper's gains, by hand. On sigma = 0 with w_hat = w
+# and the power term linearised as kappa v / gamma, differentiating the surface once gives
+# (cb + kappa / gamma) pos'' + ca pos' + cc pos = 0:
+#   cart,  kappa = 0: 40 s^2 + 40 s + 40 = 0     ->  s = -1/2 +- j sqrt(3)/2
+#   cart,  kappa = 1: 41 s^2 + 40 s + 40 = 0     ->  s = (-40 +- j sqrt(4960)) / 82
+#   rotor, kappa = 0: 0.7 s^2 + 35 s + 35 = 0    ->  s = (-35 +- sqrt(1127)) / 1.4
+#   rotor, kappa = 1: 1.2 s^2 + 35 s + 35 = 0    ->  s = (-35 +- sqrt(1057)) / 2.4  (gamma = 2)
+SLIDING_POLES = {
+    ("x", 0.0): [complex(-0.5, math.sqrt(3) / 2), complex(-0.5, -math.sqrt(3) / 2)],
+    ("x", 1.0): [complex(-40, math.sqrt(4960)) / 82, complex(-40, -math.sqrt(4960)) / 82],
+    ("theta", 0.0): [(-35 + math.sqrt(1127)) / 1.4, (-35 - math.sqrt(1127)) / 1.4],
+    ("theta", 1.0): [(-35 + math.sqrt(1057)) / 2.4, (-35 - math.sqrt(1057)) / 2.4],
+}
+
+
+@pytest.mark.parametrize(("axis", "kappa"), list(SLIDING_POLES))
+def test_sliding_dynamics_poles(paper, axis, kappa):
+    """The linearised sliding dynamics against the hand-computed poles of the paper's gains,
+    and its state matrix against the implicit-function Jacobian of the surface function."""
+    s = paper.smc
+    assert (s.c1, s.c2, s.c3, s.gamma_x) == (40, 40, 40, 1)  # the gains the hand poles use
+    assert (s.c4, s.c5, s.c6, s.gamma_theta) == (35, 0.7, 35, 2)
+    sys = linear.sliding_dynamics(paper, axis, kappa)
+    np.testing.assert_allclose(
+        np.sort_complex(sys.poles()), np.sort_complex(SLIDING_POLES[(axis, kappa)]), rtol=1e-12
+    )
+    # the surface is linear in pos, q and (with s = t = 1) v: the differences are exact to
+    # rounding, ~1e-9 relative for the step 1e-6
+    np.testing.assert_allclose(sys.A, _reduced_flow(paper, axis, kappa), rtol=1e-7, atol=1e-7)
+    assert np.all(np.real(sys.poles()) < 0)
 
 
 def test_sliding_prediction_of_cart_settling_matches_simulation(paper):
@@ -101,12 +148,30 @@ def test_sliding_prediction_of_cart_settling_matches_simulation(paper):
 
 
 def test_lqr_closed_loop_is_stable(paper):
+    """The LQR design against a second solve: the Riccati equation on the analytic Jacobian.
+
+    ``P`` solves ``A^T P + P A - P B R^-1 B^T P + Q = 0`` (scipy) with ``A, B`` of
+    :func:`linear.jacobian_eq2` (by hand, not ``ct.linearize``) and Bryson's weights written
+    out from ``[baselines]``; the optimal gain is ``K = R^-1 B^T P``. The design's ``K``
+    must be that gain and its poles those of ``A - B K``, all stable.
+    """
+    from scipy.linalg import solve_continuous_are
+
     d = linear.lqr_design(paper)
-    assert np.all(np.real(d["poles"]) < 0)
-    A, B = d["A"], d["B"]
-    np.testing.assert_allclose(
-        np.sort_complex(np.linalg.eigvals(A - B @ d["K"][None, :])), np.sort_complex(d["poles"])
-    )
+    A, B = linear.jacobian_eq2(paper)
+    b = paper.baselines
+    xmax = np.array([b.lqr_x1_max, b.lqr_x2_max, b.lqr_x3_max, b.lqr_x4_max])
+    Q, R = np.diag(1.0 / xmax**2), np.array([[1.0 / b.lqr_u_max**2]])
+    P = solve_continuous_are(A, B, Q, R)
+    assert np.all(np.linalg.eigvalsh(P) > 0)
+    K = np.linalg.solve(R, B.T @ P).ravel()
+    # ct.linearize differs from the analytic Jacobian by ~1e-8 relative (finite differences)
+    np.testing.assert_allclose(d["K"], K, rtol=1e-6, atol=1e-9 * np.abs(K).max())
+    residual = A.T @ P + P @ A - P @ B @ np.linalg.solve(R, B.T @ P) + Q
+    assert np.max(np.abs(residual)) < 1e-9 * np.max(np.abs(Q))
+    poles = np.linalg.eigvals(A - B @ K[None, :])
+    assert np.all(np.real(poles) < 0)
+    np.testing.assert_allclose(np.sort_complex(d["poles"]), np.sort_complex(poles), rtol=1e-6)
 
 
 def test_analyze_is_json(paper):

@@ -1,5 +1,6 @@
 """The compiled cache heals itself, runs stop on Ctrl-C, long runs show progress."""
 
+import json
 import os
 import shutil
 import signal
@@ -112,3 +113,46 @@ def test_progress_bar_when_asked(capsys):
 def test_no_progress_bar_off_a_terminal(capsys):
     res = tora.run_scenario("open-loop", t_final=0.5)
     assert capsys.readouterr().err == "" and np.all(np.isfinite(res.x1))
+
+
+def test_laws_compiled_in_one_process_keep_their_own_kernels(tmp_path):
+    """Several laws compiled one after the other in a fresh process (empty cache) each get
+    their own kernel: numba's IR inlining once served the first law's closure to the next."""
+    code = (
+        "import json, numpy as np, tora\n"
+        "out = {}\n"
+        "for name in ('dosmc-separate', 'dosmc-supertwisting', 'lqr-nodist', 'ux-only'):\n"
+        "    try:\n"
+        "        r = tora.run_scenario(name, t_final=1.0)\n"
+        "    except tora.SimulationError as e:\n"
+        "        r = e.result\n"
+        "    out[name] = [float(np.sum(r.x1)), int(r.x1.size)]\n"
+        "print(json.dumps(out))\n"
+    )
+    together = _python(code, tmp_path / "cache")
+    assert together.returncode == 0, together.stderr
+    got = json.loads(together.stdout)
+    for name, value in got.items():
+        try:
+            res = tora.run_scenario(name, t_final=1.0)
+        except tora.SimulationError as exc:
+            res = exc.result
+        assert value == [float(np.sum(res.x1)), int(res.x1.size)], name
+
+
+def test_kernels_cached_by_different_processes_load_side_by_side(tmp_path):
+    """Two kernels compiled by two processes, then both loaded from the cache into a third:
+    their closures' symbols once collided and the second law ran the first one's code."""
+    cache = tmp_path / "cache"
+    for name in ("dosmc-separate", "dosmc-supertwisting"):
+        out = _python(f"import tora; tora.run_scenario({name!r}, t_final=0.01)", cache)
+        assert out.returncode == 0, out.stderr
+    code = (
+        "import tora\n"
+        "tora.run_scenario('dosmc-supertwisting', t_final=0.01)\n"
+        "print(repr(float(tora.run_scenario('dosmc-separate', t_final=0.01, dt_out=1e-4).u_x[1])))"
+    )
+    both = _python(code, cache)
+    assert both.returncode == 0, both.stderr
+    ref = tora.run_scenario("dosmc-separate", t_final=0.01, dt_out=1e-4).u_x[1]
+    assert float(both.stdout) == ref and ref > 1.0

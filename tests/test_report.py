@@ -1,4 +1,11 @@
-"""The built report (``nox -s report``) opened in headless Chromium, with the network off.
+"""The built report (``nox -s report``): what the page says, read from ``index.html`` with
+the standard library's HTML parser, and the page opened in headless Chromium, network off.
+
+What the page says (issue 12): its claims tables equal ``metrics.json`` and a fresh
+:func:`tora.claims.evaluate_claims`; its provenance names the commit it was built from; the
+contents reach every notebook section and the claims; every image has a description; the
+notebooks' prose types no measured number. The drawings' own tests (Fig. 3's data is the
+scenario results) need no report.
 
 Skipped when no report has been built or Chromium is missing, except in CI (``CI=true``),
 where ``.ci/run`` installs Chromium and builds the report first, so a missing one fails.
@@ -9,10 +16,12 @@ The determinism check (two builds, identical files) is ``nox -s report_determini
 from __future__ import annotations
 
 import base64
+import html.parser
 import importlib.util
 import itertools
 import json
 import os
+import re
 import shutil
 import subprocess
 import tempfile
@@ -77,7 +86,10 @@ class Chromium:
         port = int(port_file.read_text().split()[0])
         targets = self._json(f"http://127.0.0.1:{port}/json/list")
         page = next(t for t in targets if t["type"] == "page")
-        self.ws = websocket.create_connection(page["webSocketDebuggerUrl"], timeout=120)
+        # no Origin header: Chromium (111+) rejects DevTools connections from unlisted origins
+        self.ws = websocket.create_connection(
+            page["webSocketDebuggerUrl"], timeout=120, suppress_origin=True
+        )
         self.ids = itertools.count(1)
         self.events: list[dict] = []
 
@@ -385,3 +397,299 @@ def test_provenance_names_code_libraries_config_and_step(paper):
     assert all(prov[name] for name in (*PACKAGES, "python"))
     assert prov["git_commit"] is None or len(prov["git_commit"]) == 40
     assert prov["build_time"].endswith("Z")
+
+
+# --- what the page says, read without a browser (issue 12) -----------------------------------
+VOID = {"area", "base", "br", "col", "embed", "hr", "img", "input", "link", "meta", "source", "wbr"}
+DEFAULT_ALT = "No description has been provided for this image"
+
+
+class Node:
+    """An element of the page: ``tag``, ``attrs`` (dict), ``children`` (nodes and strings)."""
+
+    def __init__(self, tag: str, attrs: dict[str, str], parent: Node | None):
+        self.tag, self.attrs, self.parent, self.children = tag, attrs, parent, []
+
+    def text(self) -> str:
+        parts = [c if isinstance(c, str) else c.text() for c in self.children]
+        return " ".join("".join(parts).split())
+
+    def iter(self):
+        yield self
+        for c in self.children:
+            if isinstance(c, Node):
+                yield from c.iter()
+
+    def find_all(self, tag: str, cls: str | None = None) -> list[Node]:
+        return [
+            n
+            for n in self.iter()
+            if n.tag == tag and (cls is None or cls in n.attrs.get("class", "").split())
+        ]
+
+    def find(self, tag: str, cls: str | None = None) -> Node:
+        found = self.find_all(tag, cls)
+        assert found, f"no <{tag} class={cls!r}> on the page"
+        return found[0]
+
+
+class _Parser(html.parser.HTMLParser):
+    def __init__(self):
+        super().__init__(convert_charrefs=True)
+        self.root = self.node = Node("#root", {}, None)
+
+    def handle_starttag(self, tag, attrs):
+        node = Node(tag, {k: v or "" for k, v in attrs}, self.node)
+        self.node.children.append(node)
+        if tag not in VOID:
+            self.node = node
+
+    def handle_startendtag(self, tag, attrs):
+        self.node.children.append(Node(tag, {k: v or "" for k, v in attrs}, self.node))
+
+    def handle_endtag(self, tag):
+        node = self.node
+        while node is not self.root and node.tag != tag:  # close what was left open
+            node = node.parent
+        if node is not self.root:
+            self.node = node.parent
+
+    def handle_data(self, data):
+        self.node.children.append(data)
+
+
+@pytest.fixture(scope="module")
+def dom() -> Node:
+    """The built page, parsed."""
+    _need(INDEX.exists(), f"no report at {INDEX}: build it with `nox -s report`")
+    parser = _Parser()
+    parser.feed(INDEX.read_text(encoding="utf-8"))
+    parser.close()
+    return parser.root
+
+
+@pytest.fixture(scope="module")
+def record() -> dict:
+    _need(INDEX.exists(), f"no report at {INDEX}: build it with `nox -s report`")
+    return json.loads((BUILD / "metrics.json").read_text())
+
+
+def _rows(table: Node) -> list[list[Node]]:
+    """The body rows of a table, as lists of cells."""
+    return [tr.find_all("td") for tr in table.find_all("tr") if tr.find_all("td")]
+
+
+def _ids(dom: Node) -> set[str]:
+    return {n.attrs["id"] for n in dom.iter() if "id" in n.attrs}
+
+
+def test_claims_summary_equals_metrics_json(dom, record):
+    """The summary: each claim once, in order, its verdict and reason beside it, and its id
+    linking to its row of the detailed table."""
+    rows = _rows(dom.find("table", "tora-claims-summary"))
+    claims = record["claims"]
+    assert [r[0].text() for r in rows] == [c["id"] for c in claims]
+    assert [r[3].text() for r in rows] == [c["verdict"] for c in claims]
+    assert [r[4].text() for r in rows] == [" ".join(c["reason"].split()) for c in claims]
+    links = [r[0].find("a").attrs["href"] for r in rows]
+    assert links == [f"#claim-{c['id']}" for c in claims]
+
+
+def test_claims_detail_equals_metrics_json(dom, record):
+    """The claims notebook's table: one row per claim with id ``claim-<id>``, same verdict
+    and reason; the verdict colours come from one map (tora.fmt)."""
+    from tora import fmt
+
+    table = dom.find("table", "tora-claims-detail")
+    rows = {
+        tr.attrs.get("id"): tr.find_all("td") for tr in table.find_all("tr") if "id" in tr.attrs
+    }
+    claims = record["claims"]
+    assert list(rows) == [f"claim-{c['id']}" for c in claims]
+    for c in claims:
+        cells = rows[f"claim-{c['id']}"]
+        assert cells[4].text() == c["verdict"]
+        assert cells[5].text() == " ".join(c["reason"].split())
+    for span in dom.find_all("span", "tora-verdict"):
+        cls = fmt.VERDICT_CLASS[span.text()]
+        assert cls in span.attrs["class"].split() and fmt.VERDICT_COLOUR[cls] in span.attrs["style"]
+
+
+@pytest.mark.slow
+def test_claims_on_the_page_equal_a_fresh_evaluation(record):
+    """``metrics.json`` (and so the page, tests above) holds what ``evaluate_claims`` says
+    now: verdicts, reasons and measured values (the build evaluates on the same commit)."""
+    from tora.claims import evaluate_claims
+
+    fresh = json.loads(json.dumps(evaluate_claims(), default=_json_default))
+    assert [(c["id"], c["verdict"], c["reason"]) for c in fresh] == [
+        (c["id"], c["verdict"], c["reason"]) for c in record["claims"]
+    ]
+    assert [c["measured"] for c in fresh] == [c["measured"] for c in record["claims"]]
+
+
+def _json_default(obj):
+    import numpy as np
+
+    return obj.item() if isinstance(obj, np.generic) else obj.tolist()
+
+
+def _git(*args: str) -> str:
+    return subprocess.run(
+        ["git", *args], cwd=ROOT, capture_output=True, text=True, check=True
+    ).stdout.strip()
+
+
+def test_provenance_on_the_page_is_the_build_commit(dom, record):
+    """The page's commit and dirty flag are metrics.json's; in CI (which builds the report on
+    the commit it tests) the commit is ``git rev-parse HEAD`` and the tree is clean as the
+    flag says. Elsewhere a report built on another commit is skipped, not failed."""
+    table = dom.find("table", "tora-prov")
+    shown = {tr.attrs["data-key"]: tr.find("td").text() for tr in table.find_all("tr")}
+    prov = record["provenance"]
+    assert shown["git_commit"] == prov["git_commit"]
+    assert shown["git_dirty"] == {True: "yes", False: "no", None: "—"}[prov["git_dirty"]]
+    assert shown["config_hash"] == prov["config_hash"]
+    if shutil.which("git") is None or prov["git_commit"] is None:
+        _need(False, "not built in a git checkout")
+    head = _git("rev-parse", "HEAD")
+    if prov["git_commit"] != head and not IN_CI:
+        pytest.skip(f"the report was built on {prov['git_commit'][:12]}, HEAD is {head[:12]}")
+    assert prov["git_commit"] == head
+    if IN_CI:  # nothing edited the tracked files between the build and the tests
+        dirty = bool(_git("status", "--porcelain", "--untracked-files=no"))
+        assert prov["git_dirty"] == dirty
+
+
+def test_contents_reach_every_section_and_the_claims(dom):
+    """The contents link every notebook's section and its ``##`` headings, the provenance and
+    both claims tables; every link of the page's own anchors resolves."""
+    ids = _ids(dom)
+    nav = next(n for n in dom.find_all("nav") if n.attrs.get("id") == "tora-toc")
+    targets = [a.attrs["href"][1:] for a in nav.find_all("a")]
+    sections = dom.find_all("section", "tora-notebook")
+    assert len(sections) >= 6
+    expected = ["provenance", "claims-summary"]
+    for sec in sections:
+        expected.append(sec.attrs["id"])
+        expected += [h.attrs["id"] for h in sec.find_all("h2") if "id" in h.attrs]
+    assert targets == expected
+    assert len(set(targets)) == len(targets)
+    claims_nb = next(sec for sec in sections if sec.find_all("table", "tora-claims-detail"))
+    assert claims_nb.attrs["id"] in targets
+    broken = [
+        a.attrs["href"]
+        for a in dom.find_all("a")
+        if a.attrs.get("href", "").startswith("#") and a.attrs["href"][1:] not in ids
+    ]
+    assert not broken, f"links to missing anchors: {broken}"
+
+
+def test_every_image_has_a_description(dom):
+    imgs = dom.find_all("img")
+    assert len(imgs) >= 14
+    bad = [i.attrs.get("alt") for i in imgs if len(i.attrs.get("alt", "").strip()) < 15]
+    assert not bad, f"images without a real description: {bad}"
+    assert not [i for i in imgs if i.attrs["alt"] == DEFAULT_ALT]
+
+
+#: Decimal numbers the notebooks' prose may type: the paper's and the design rules' constants
+#: (differentiator gains 0.001, disturbance amplitude 0.5, Levant's 1.1 and 1.5, the rank
+#: tolerance 1e-6). A measured value is computed and displayed, never typed.
+TYPED_CONSTANTS = {"0.001", "0.5", "1.1", "1.5", "1e-6"}
+
+
+def test_notebook_prose_types_no_measured_number():
+    jupytext = pytest.importorskip("jupytext")
+    number = re.compile(r"(?<![\w.\\])\d+\.\d+(?:e-?\d+)?|(?<![\w.])\d+e-?\d+")
+    typed = []
+    for path in sorted((ROOT / "analysis").glob("0[1-6]_*.py")):
+        for cell in jupytext.read(path).cells:
+            if cell.cell_type == "markdown":
+                typed += [
+                    f"{path.name}: {m[0]}"
+                    for m in number.finditer(cell.source)
+                    if m[0] not in TYPED_CONSTANTS
+                ]
+    assert not typed, f"typed numbers in the notebooks' prose (compute them): {typed}"
+
+
+def test_dirty_flag_follows_the_tracked_files(tmp_path, monkeypatch):
+    """provenance(): the commit is HEAD, and git_dirty turns true when a tracked file changes
+    (untracked files do not count); outside a checkout both are None."""
+    _need(shutil.which("git") is not None, "git not installed")
+    from tora import provenance as pv
+
+    repo = tmp_path / "repo"
+    repo.mkdir()
+    monkeypatch.setenv("GIT_CONFIG_GLOBAL", os.devnull)  # no user's or system's git config
+    monkeypatch.setenv("GIT_CONFIG_NOSYSTEM", "1")
+
+    def git(*args):
+        return subprocess.run(
+            ["git", "-c", "user.name=t", "-c", "user.email=t@t", *args], cwd=repo,
+            capture_output=True, text=True, check=True,
+        ).stdout.strip()  # fmt: skip
+
+    git("init", "-q")
+    (repo / "a.txt").write_text("one\n")
+    git("add", "a.txt")
+    git("commit", "-q", "-m", "one")
+    monkeypatch.setattr(pv, "_ROOT", repo)
+    prov = pv.provenance()
+    assert prov["git_commit"] == git("rev-parse", "HEAD") and prov["git_dirty"] is False
+    (repo / "untracked.txt").write_text("x\n")
+    assert pv.provenance()["git_dirty"] is False
+    (repo / "a.txt").write_text("two\n")
+    assert pv.provenance()["git_dirty"] is True
+    outside = tmp_path / "plain"
+    outside.mkdir()
+    monkeypatch.setenv("GIT_CEILING_DIRECTORIES", str(tmp_path))
+    monkeypatch.setattr(pv, "_ROOT", outside)
+    prov = pv.provenance()
+    assert prov["git_commit"] is None and prov["git_dirty"] is None
+
+
+def test_fig3_plots_the_scenario_results(mpl):
+    """Fig. 3's data (``fig.tora_data``) is the two scenarios' signals, and its lines are
+    drawn from that data."""
+    import numpy as np
+
+    import tora
+    from tora import figures
+
+    runs = {n: tora.run_scenario(n, t_final=1.0) for n in ("dosmc-separate", "dosmc-single")}
+    fig = figures.fig3(runs["dosmc-separate"], runs["dosmc-single"])
+    data = fig.tora_data
+    assert list(data) == list("abcdef")
+    expected = {  # the signals as the paper names them, from the runs' own arrays
+        "x1": lambda r: r.x1, "theta": lambda r: r.x3, "sigma_x": lambda r: r.sigma_x,
+        "sigma_theta": lambda r: r.sigma_theta, "sigma_T": lambda r: r.sigma_T,
+        "w_x": lambda r: r.w_x, "w_hat_x": lambda r: r.w_hat_x,
+        "w_hat_theta": lambda r: r.w_hat_theta, "ew_x": lambda r: r.w_x - r.w_hat_x,
+        "ew_theta": lambda r: r.w_theta - r.w_hat_theta,
+    }  # fmt: skip
+    assert set(data["a"]) == {"dosmc-separate:x1", "dosmc-separate:theta"}
+    assert set(data["c"]) == {"dosmc-single:sigma_T"}
+    assert set(data["d"]) == {"dosmc-single:x1", "dosmc-single:theta"}
+    assert len(data["e"]) == 5 and len(data["f"]) == 4
+    for ax, panel in zip(fig.axes, "abcdef", strict=True):
+        lines = [ln for ln in ax.get_lines() if not ln.get_label().startswith("_")]
+        assert len(lines) == len(data[panel])
+        for ln, (key, (t, y)) in zip(lines, data[panel].items(), strict=True):
+            name, sig = key.split(":")
+            assert np.array_equal(t, runs[name].t)
+            assert np.array_equal(y, expected[sig](runs[name]))
+            assert np.array_equal(ln.get_xdata(), t) and np.array_equal(ln.get_ydata(), y)
+
+
+def test_alt_text_describes_a_figure(mpl):
+    from tora import figures
+
+    fig, ax = mpl.subplots()
+    ax.plot([0, 1], [0, 1], label=r"$\hat w_\theta$")
+    ax.set(title="estimate", xlabel="t (s)", ylabel="w (rad/s^2)")
+    assert figures.alt_text(fig) == "Plot: estimate (w (rad/s^2) against t (s)): w-hat_theta."
+    fig.tora_alt = "given"
+    assert figures.alt_text(fig) == "given"
+    assert figures.alt_text(mpl.figure()) == ""

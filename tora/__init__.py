@@ -38,9 +38,10 @@ __all__ = [
 ]
 
 _SUBMODULES = (
-    "bridge", "claims", "cli", "closedloop", "compare", "figures", "jit", "kernel", "laws",
-    "layout", "linear", "metrics", "noise", "observer", "params", "plant", "provenance",
-    "registry", "result", "runs", "scenarios", "verdicts",
+    "bridge", "claims", "cli", "closedloop", "compare", "fatigue", "figures", "fmt", "host",
+    "jit", "kernel", "laws", "layout", "linear", "metrics", "noise", "observer", "params",
+    "plant", "provenance", "registry", "result", "runs", "scenarios", "sweep", "verdicts",
+    "waves",
 )  # fmt: skip
 _LAZY = {
     "closed_loop_nlsys": "closedloop",

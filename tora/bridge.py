@@ -15,16 +15,20 @@ from typing import Any
 
 import numpy as np
 
+from .host import host_vector
 from .kernel import BatchOutput
 from .layout import (
     ALIASES,
     BOUND,
     CORE_PARAMS,
     CORE_STATES,
+    HOST_SIGNALS,
+    HOST_STATES,
     N_CORE,
     N_PARAM,
     NONFINITE,
     OK,
+    P_HOST,
     P_OBSTH,
     P_OBSX,
     S_DTH,
@@ -49,6 +53,7 @@ def pack(config: Config) -> np.ndarray:
             p[_SLOT[f"{table}.{key}"]] = value
     for key, value in config.controller_model.to_dict().items():
         p[_SLOT[f"model.{key}"]] = value
+    p[P_HOST : P_HOST + 5] = host_vector(config)
     p[_SLOT["sim.u_max"]] = config.sim.u_max
     p[_SLOT["sim.state_bound"]] = config.sim.state_bound
     for offset, obs in zip((P_OBSX, P_OBSTH), observers(config), strict=True):
@@ -63,28 +68,30 @@ def state_names(law: Law) -> tuple[str, ...]:
     return (*CORE_STATES, *law.states)
 
 
-def initial_state(config: Config, law: Law, p_law: np.ndarray) -> np.ndarray:
+def initial_state(config: Config, law: Law, p_law: np.ndarray, n_host: int = 0) -> np.ndarray:
     """Closed-loop initial state: plant from ``[initial]``, observer ``z(0) = 0``,
     differentiators at ``(w_hat(0), 0)`` (reading 1 of docs/readings.md), the law's states
-    from its ``init`` (zeros unless it says otherwise)."""
-    X0 = np.zeros(N_CORE + len(law.states))
+    from its ``init`` (zeros unless it says otherwise), then ``n_host`` host states at rest."""
+    X0 = np.zeros(N_CORE + len(law.states) + n_host)
     x = np.array(config.initial.as_tuple())
     X0[:4] = x
     obs_x, obs_th = observers(config)
     X0[S_DX] = obs_x.estimate(np.zeros(2), x[0])
     X0[S_DTH] = obs_th.estimate(np.zeros(2), x[2])
-    X0[N_CORE:] = law.initial_states(config, p_law, X0[:N_CORE])
+    X0[N_CORE : N_CORE + len(law.states)] = law.initial_states(config, p_law, X0[:N_CORE])
     return X0
 
 
-def logged_signals(law: Law) -> tuple[str, ...]:
+def logged_signals(law: Law, host: bool = False) -> tuple[str, ...]:
     """Signals a run of ``law`` records: plant state, torque, disturbance, observer and
-    differentiator signals, the law's own signals and states."""
+    differentiator signals, the law's own signals and states, and on a host structure the
+    host's states and signals."""
     plant = ("x1", "x2", "x3", "x4")
     core = ("w_x", "w_theta", "w_hat_x", "w_hat_theta", "z_x1", "z_x2", "z_theta1", "z_theta2",
             "d_x0", "xi_x", "d_theta0", "xi_theta")  # fmt: skip
     u = () if law.two_inputs else ("u",)
-    return (*plant, *core, *u, *law.signals, *law.states)
+    host_names = (*HOST_STATES, *HOST_SIGNALS) if host else ()
+    return (*plant, *core, *u, *law.signals, *law.states, *host_names)
 
 
 def decode(out: BatchOutput, m: int, names: tuple[str, ...], meta: dict[str, Any]) -> Result:

@@ -1,8 +1,11 @@
 """The paper's claims P1-P9 measured: reads ``claims.toml``, runs the scenarios, gives verdicts.
 
 The data file holds what each claim says, how it is measured, its threshold and tolerance
-(fixed before measuring); the functions here turn simulated trajectories into a measured
-value and a verdict. The tests and the report both read from here.
+(fixed before measuring), the verdict this project reports and the values it measured
+(``pinned``, with tolerances set from the dt/2 step-halving check); the functions here turn
+simulated trajectories into a measured value and a verdict (:func:`evaluate_claims`), and
+compare both with the file (:func:`check_pins`, ``tora claims``). The tests and the report
+both read from here.
 """
 
 from __future__ import annotations
@@ -273,6 +276,206 @@ def evaluate_claims(config: Config | None = None, runs: Runs | None = None) -> l
             }
         )
     return out
+
+
+# --- the pinned values ----------------------------------------------------------------------
+def flat_measured(measured: Any) -> dict[str, Any]:
+    """A claim's ``measured`` as flat ``key -> value``, the keys of its ``pinned`` table.
+
+    A dict stays as it is; P9's list of sub-claims gives ``"P9.<i>.<key>"`` and
+    ``"P9.<i>.verdict"``; ``None`` (a run stopped: not measured) gives nothing.
+    """
+    if measured is None:
+        return {}
+    if isinstance(measured, list):
+        out: dict[str, Any] = {}
+        for part in measured:
+            out[f"{part['claim']}.verdict"] = part["verdict"]
+            m = part.get("measured")
+            if isinstance(m, dict):
+                out.update(
+                    {f"{part['claim']}.{k}": v for k, v in m.items() if not isinstance(v, dict)}
+                )
+        return out
+    if isinstance(measured, dict):
+        return dict(measured)
+    return {"value": measured}
+
+
+def pin_tolerance(claim: dict, key: str) -> dict[str, Any]:
+    """The tolerance of the pin ``key``: its ``pinned_tol_by_key`` entry, else ``pinned_tol``."""
+    return claim.get("pinned_tol_by_key", {}).get(key) or claim["pinned_tol"]
+
+
+def _pin_ok(value: Any, pinned: Any, tol: dict[str, float]) -> bool:
+    if pinned == NONE_PIN:
+        return value is None
+    if isinstance(pinned, str):
+        return value == pinned
+    if value is None or isinstance(value, str | bool):
+        return False
+    value = float(value)
+    if math.isinf(pinned):
+        return value == pinned
+    return math.isfinite(value) and within(value, float(pinned), tol)
+
+
+def measured_unit(claim: dict, key: str) -> str:
+    """The unit of a measured value of ``claim`` (``""``: dimensionless or a verdict)."""
+    k = key.rsplit(".", 1)[-1]
+    check = claim.get("check")
+    if k == "verdict":
+        return ""
+    if check in ("settles_within", "same_convergence") or "settling" in k:
+        return "s"
+    if check in ("to_zero", "small_residual"):
+        return "x |s(0)|"
+    if check == "initial_conditions":
+        return "x nominal residual" if k == "single_worst_spread" else "of runs"
+    if k.startswith("chattering_u"):
+        return "N m/s"
+    if k.startswith(("residual_ratio", "residual_improvement")):
+        return "x"
+    if k.startswith(("band", "smc_residual", "smc_nodist_residual", "dosmc_residual")):
+        return "m" if k.endswith("_x1") else "rad"
+    return ""
+
+
+def _num(v: float, digits: int = 3) -> str:
+    """``digits`` significant digits in [0.01, 1000), else ``1.2e-3`` style."""
+    if not math.isfinite(v):
+        return repr(v)
+    if v == 0:
+        return "0"
+    if 1e-2 <= abs(v) < 1e3 and "e" not in (text := f"{v:.{digits}g}"):
+        return text
+    mant, exp = f"{v:.{digits - 1}e}".split("e")
+    return f"{mant.rstrip('0').removesuffix('.')}e{int(exp)}"
+
+
+def _show(unit: str, n_runs: int, value: Any, digits: int = 3, units: bool = True) -> str:
+    """A measured or pinned value (with its unit), for people."""
+    if value is None:
+        return "never" if unit == "s" else "n/a"
+    if isinstance(value, str):
+        return value
+    value = float(value)
+    if unit == "of runs" and math.isfinite(value):
+        return f"{_num(value * n_runs, digits)}/{n_runs}" + (" runs" if units else "")
+    if unit == "x":
+        return f"x{_num(value, digits)}"
+    return f"{_num(value, digits)} {unit if units else ''}".rstrip()
+
+
+def _show_bound(unit: str, n_runs: int, bound: float, units: bool = True) -> str:
+    if unit == "of runs":
+        return f"{_num(bound * n_runs)}" + (" runs" if units else "")
+    return f"{_num(bound)} {unit if units and unit != 'x' else ''}".rstrip()
+
+
+def check_pins(results: list[dict]) -> list[dict]:
+    """Per claim of :func:`evaluate_claims`: does the verdict equal ``expected``, and is
+    every pinned value within its tolerance?
+
+    The pins (``pinned`` in ``claims.toml``) are the values this project measured on the
+    paper's config at dt = 1e-4 s; on another config they are expected to move.
+
+    Returns
+    -------
+    list of dict
+        One per claim: ``id``, ``verdict``, ``expected``, ``verdict_ok``, ``reason``,
+        ``pins`` (one dict per pinned key: ``key``, ``measured``, ``pinned`` (``None`` for
+        ``"none"``), ``atol``, ``rtol``, ``bound`` (``atol + rtol |pinned|``, ``None`` for
+        a verdict or ``"none"``), ``unit``, ``tol_reason``, ``ok``), ``ok`` (verdict and
+        every pin) and ``moved`` (one line per verdict or pin that moved).
+    """
+    out = []
+    for r in results:
+        flat = flat_measured(r.get("measured"))
+        verdict_ok = r["verdict"] == r["expected"]
+        moved_ = [] if verdict_ok else [f"{r['id']} verdict {r['verdict']!r} (expected "
+                                        f"{r['expected']!r})"]  # fmt: skip
+        pins = []
+        for key, pinned in r.get("pinned", {}).items():
+            tol = pin_tolerance(r, key)
+            present = key in flat
+            value = flat.get(key)
+            ok = present and _pin_ok(value, pinned, tol)
+            numeric = not isinstance(pinned, str)
+            bound = tol.get("atol", 0.0) + tol.get("rtol", 0.0) * abs(pinned) if numeric else None
+            pins.append(
+                {
+                    "key": key,
+                    "measured": value,
+                    "pinned": None if pinned == NONE_PIN else pinned,
+                    "atol": tol.get("atol", 0.0) if numeric else None,
+                    "rtol": tol.get("rtol", 0.0) if numeric else None,
+                    "bound": bound,
+                    "unit": measured_unit(r, key),
+                    "tol_reason": tol["reason"] if numeric else "exact",
+                    "ok": ok,
+                }
+            )
+            if not ok:
+                unit, n_runs = measured_unit(r, key), r.get("n_runs", 1)
+                got = _show(unit, n_runs, value, 6) if present else "not measured"
+                want = _show(unit, n_runs, None if pinned == NONE_PIN else pinned, 6)
+                within_ = f" +- {_show_bound(unit, n_runs, bound)}" if bound is not None else ""
+                label = key if key.startswith(f"{r['id']}.") else f"{r['id']} {key}"
+                moved_.append(f"{label} = {got} (pinned {want}{within_})")
+        out.append(
+            {
+                "id": r["id"],
+                "verdict": r["verdict"],
+                "expected": r["expected"],
+                "verdict_ok": verdict_ok,
+                "reason": r.get("reason", ""),
+                "pins": pins,
+                "ok": not moved_,
+                "moved": moved_,
+            }
+        )
+    return out
+
+
+def moved(checks: list[dict]) -> list[str]:
+    """Every verdict and pin of :func:`check_pins` that moved, one line each."""
+    return [line for c in checks for line in c["moved"]]
+
+
+def format_checks(checks: list[dict], claims: list[dict] | None = None, width: int = 100) -> str:
+    """The claims table of :func:`check_pins` as text: per claim its verdict against the
+    expected one, each pinned value against its pin, and the reason; a summary line last."""
+    by_id = {c["id"]: c for c in (claims if claims is not None else load_claims()[0])}
+    lines = []
+    for c in checks:
+        n_runs = by_id.get(c["id"], {}).get("n_runs", 1)
+        flag = "ok" if c["verdict_ok"] else "MOVED"
+        lines.append(f"{c['id']:<4}{flag:<7}{c['verdict']} (expected {c['expected']})")
+        for p in c["pins"]:
+            want = _show(p["unit"], n_runs, p["pinned"], 4, units=False)
+            if p["bound"] is not None:
+                want += f" +- {_show_bound(p['unit'], n_runs, p['bound'], units=False)}"
+            got = _show(p["unit"], n_runs, p["measured"], 4)
+            flag = "ok" if p["ok"] else "MOVED"
+            lines.append(f"    {flag:<7}{p['key']} = {got} (pinned {want})")
+        lines.append(
+            textwrap.fill(
+                c["reason"],
+                width,
+                initial_indent="    reason ",
+                subsequent_indent=" " * 11,
+                break_on_hyphens=False,
+            )
+        )
+    n_pins = sum(len(c["pins"]) for c in checks)
+    n_pins_ok = sum(p["ok"] for c in checks for p in c["pins"])
+    n_ok = sum(c["verdict_ok"] for c in checks)
+    lines.append(
+        f"{len(checks)} claims: {n_ok} verdicts as expected, {n_pins_ok} of {n_pins} pinned "
+        "values within tolerance"
+    )
+    return "\n".join(lines)
 
 
 def all_metrics(config: Config | None = None, runs: Runs | None = None) -> dict[str, dict]:

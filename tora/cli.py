@@ -1,7 +1,9 @@
-"""Command line: ``tora scenarios | laws | simulate | metrics | plot | analyze | compare | config``.
+"""Command line: ``tora scenarios | laws | simulate | metrics | plot | analyze | compare |
+claims | config``.
 
 Exit codes: 0 success; 1 a run that diverged (``simulate``, ``plot``; ``metrics`` reports a
-diverged run as its result, with 0); 2 bad input (arguments, the config file, ``--set``,
+diverged run as its result, with 0), or a claim whose verdict or pinned value moved
+(``claims``); 2 bad input (arguments, the config file, ``--set``,
 ``--law``, ``--out``, a design that fails for the config), one line on stderr and nothing
 written; 130 interrupted (Ctrl-C), nothing written.
 
@@ -475,6 +477,34 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_claims(args: argparse.Namespace) -> int:
+    from .claims import Runs, check_pins, evaluate_claims, format_checks, load_claims, moved
+    from .params import Config
+
+    cfg = _config(args)
+    claims, _ = load_claims()
+    for name in dict.fromkeys(n for c in claims for n in c["scenarios"]):  # designs first
+        _prepare(name, cfg)
+    checks = check_pins(evaluate_claims(runs=Runs(cfg)))
+    lines = moved(checks)
+    paper = cfg == Config()
+    note = "the pins were measured on the paper's config (dt = 1e-4 s); this one differs"
+    if args.json:
+        out: dict[str, Any] = {"ok": not lines, "moved": lines, "claims": checks}
+        out["paper_config"] = paper
+        if not paper:
+            out["paper_config_note"] = note
+        print(_dumps(out))
+    else:
+        print(format_checks(checks, claims))
+        if not paper:
+            print(note)
+    if lines:
+        print(f"tora: claims moved: {'; '.join(lines)}", file=sys.stderr)
+        return EXIT_DIVERGED
+    return EXIT_OK
+
+
 def _toml_value(v: float | str) -> str:
     if isinstance(v, str):  # a word of a "choices" key
         return f'"{v}"'
@@ -501,6 +531,17 @@ def _cmd_config(args: argparse.Namespace) -> int:
             lines.append(f"{lhs:<32} # [{info['unit']}] {info['rule']}; {info['doc']}".rstrip())
         blocks.append("\n".join(lines))
     print("\n\n".join(blocks))
+    return 0
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from .sweep import sweep, to_netcdf
+
+    out = _check_out(args.out, (".nc",))
+    ds = sweep(args.study, scheduler=args.scheduler, progress=False if args.no_progress else None)
+    _write(out, lambda tmp: to_netcdf(ds, tmp))
+    dims = ", ".join(f"{k} {v}" for k, v in ds.sizes.items()) or "one point"
+    print(f"wrote {out} ({ds.attrs['n_points']} points, {ds.attrs['n_diverged']} diverged; {dims})")
     return 0
 
 
@@ -568,10 +609,24 @@ def build_parser() -> argparse.ArgumentParser:
     _law_args(p)
     p.add_argument("--json", action="store_true", help="a JSON list of rows")
     p.set_defaults(func=_cmd_compare)
+    p = sub.add_parser(
+        "claims", help="the paper's claims P1-P9: verdicts and pinned values (exit 1 if moved)"
+    )
+    _config_args(p)
+    p.add_argument("--json", action="store_true", help="one JSON object")
+    p.set_defaults(func=_cmd_claims)
     p = sub.add_parser("config", help="print the effective configuration")
     _config_args(p)
     p.add_argument("--json", action="store_true", help="one JSON object")
     p.set_defaults(func=_cmd_config)
+    p = sub.add_parser("sweep", help="run a parameter study (grid or random) into a netCDF file")
+    p.add_argument("study", metavar="STUDY.toml", help="the study file (see README, Sweeps)")
+    p.add_argument("--out", required=True, metavar="FILE.nc", help="the results (netCDF3)")
+    p.add_argument(
+        "--scheduler", metavar="ADDRESS", help="Dask scheduler tcp://HOST:PORT ($TORA_SCHEDULER)"
+    )
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_sweep)
     for register in _EXTRA_COMMANDS:
         register(sub)
     return parser

@@ -160,7 +160,7 @@ def closed_loop_nlsys(
         elif np.any(np.abs(X[:4]) > bound):
             status = BOUND
         else:
-            dX, Y, status = k.rhs(float(t), X, float(u[0]), float(u[1]), P, L, nz)
+            dX, Y, status = k.rhs(float(t), X, float(u[0]), float(u[1]), P, L, nz, 0.0)
         if status != OK:
             reason = f"law {pr.law.name!r}: {STATUS_TEXT[int(status)]}"
             sample = Result(

@@ -14,7 +14,7 @@ from .params import Config
 from .result import SimulationError
 from .runs import Runs
 from .scenarios import scenario
-from .verdicts import NOT, PARTLY, load_claims, verdict_of
+from .verdicts import NOT, load_claims, verdict_of
 
 __all__ = [
     "COLUMNS",
@@ -244,8 +244,10 @@ def p9_verdicts(config: Config | None = None, runs: Runs | None = None) -> list[
         s: min(smc[f"residual_{s}"], ismc[f"residual_{s}"]) / do[f"residual_{s}"] for s in states
     }
     better = [s for s in states if gain[s] >= P9_MATERIAL]
-    n_ok = int(inside) + int(fixes_ismc)
-    verdict = verdict_of(n_ok, 2) if n_ok or not better else PARTLY
+    # (i) counts 1 inside the band, 1/2 when a residual is only materially smaller than both
+    # baselines': reproduced if (i) and (ii), partly if one of them or only the smaller residual
+    score_i = 1.0 if inside else (0.5 if better else 0.0)
+    verdict = verdict_of(score_i + int(fixes_ismc), 2)
     out.append(
         {
             "claim": "P9.3",

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import base64
 import math
+import re
 import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -27,14 +28,18 @@ if TYPE_CHECKING:
 
 __all__ = [
     "CAPTIONS",
+    "FIG3_CURVES",
     "FIG3_PANELS",
+    "alt_text",
     "animation_gif",
     "animation_html",
     "draw_tora",
     "fig1",
     "fig2",
     "fig3",
+    "fig3_data",
     "geometry",
+    "plotted_signal",
 ]
 
 #: Captions, in the paper's words.
@@ -297,6 +302,12 @@ def fig1(plant: Plant | None = None) -> Figure:
                 ls="--",
             )
         )
+    fig.tora_alt = (
+        "Fig. 1, a schematic: a spar-buoy floating wind turbine (floating platform with "
+        "mooring lines, tower, rotor, nacelle, wind and waves), the nacelle enlarged to show "
+        "the TORA inside it as an active mass damper: a cart on a spring fixed to the wall "
+        "and a rotor carrying an eccentric proof mass."
+    )
     return fig
 
 
@@ -337,15 +348,74 @@ def fig2(plant: Plant | None = None, theta: float = math.radians(35), x1: float 
         fontsize=9,
     )
     fig.tight_layout()
+    fig.tora_alt = (
+        f"Fig. 2, the TORA model to scale, top view: the cart (mass M_x = {plant.M_x:g} kg) "
+        f"on a spring of stiffness k_x = {plant.k_x:g} N/m fixed to the wall, displaced by "
+        f"x = {1000 * x1:.0f} mm; the rotor on the cart turned by theta = "
+        f"{math.degrees(theta):.0f} degrees, its proof mass m_e = {plant.m_e:g} kg at "
+        f"l = {1000 * plant.l:.1f} mm from the axis, the torque tau acting on the rotor."
+    )
     return fig
 
 
-def _states(ax: Axes, res: Result, title: str) -> None:
-    ax.plot(res.t, res.x1, label=r"$x_1$ (m)", color=CART)
-    ax.plot(res.t, res.x3, label=r"$x_3 = \theta$ (rad)", color=ROTOR)
-    ax.axhline(0, color="k", lw=0.5)
-    ax.set_title(title, fontsize=9)
-    ax.legend(fontsize=8)
+#: Fig. 3's curves: panel -> (run, signal, legend label, line style); run "separate" is
+#: the ``dosmc-separate`` result, "single" the ``dosmc-single`` one. Signals as
+#: :func:`plotted_signal` reads them.
+FIG3_CURVES = {
+    "a": (
+        ("separate", "x1", r"$x_1$ (m)", {"color": CART}),
+        ("separate", "theta", r"$x_3 = \theta$ (rad)", {"color": ROTOR}),
+    ),
+    "b": (
+        ("separate", "sigma_x", r"$\sigma_x$", {"color": CART}),
+        ("separate", "sigma_theta", r"$\sigma_\theta$", {"color": ROTOR}),
+    ),
+    "c": (("single", "sigma_T", r"$\sigma_T$", {"color": "k"}),),
+    "d": (
+        ("single", "x1", r"$x_1$ (m)", {"color": CART}),
+        ("single", "theta", r"$x_3 = \theta$ (rad)", {"color": ROTOR}),
+    ),
+    "e": (
+        ("separate", "w_x", r"$w_x = w_\theta$ (true)", {"color": "k", "lw": 2.5, "alpha": 0.35}),
+        *(
+            (run, f"w_hat_{axis}", rf"$\hat w_{tex}$, {run}", {"color": c, "ls": ls, "lw": 1})
+            for run, ls in (("separate", "-"), ("single", "--"))
+            for axis, tex, c in (("x", "x", CART), ("theta", r"\theta", ROTOR))
+        ),
+    ),
+    "f": tuple(
+        (run, f"ew_{axis}", rf"$w_{tex} - \hat w_{tex}$, {run}", {"color": c, "ls": ls, "lw": 1})
+        for run, ls in (("separate", "-"), ("single", "--"))
+        for axis, tex, c in (("x", "x", CART), ("theta", r"\theta", ROTOR))
+    ),
+}
+
+
+def plotted_signal(res: Result, name: str) -> np.ndarray:
+    """A logged signal of ``res``, or ``theta`` (= ``x3``), or ``ew_x``/``ew_theta``
+    (= ``w - w_hat``, the estimation error)."""
+    if name == "theta":
+        return res.x3
+    if name.startswith("ew_"):
+        axis = name[3:]
+        return res[f"w_{axis}"] - res[f"w_hat_{axis}"]
+    return res[name]
+
+
+def fig3_data(separate: Result, single: Result) -> dict[str, dict[str, tuple]]:
+    """What Fig. 3 plots: panel letter -> ``{"<scenario>:<signal>": (t, y)}``, in
+    :data:`FIG3_CURVES` order (the scenario named by each result's ``meta``)."""
+    runs = {"separate": separate, "single": single}
+    out: dict[str, dict[str, tuple]] = {}
+    for panel, curves in FIG3_CURVES.items():
+        out[panel] = {}
+        for run, sig, _, _ in curves:
+            res = runs[run]
+            out[panel][f"{res.meta.get('scenario', run)}:{sig}"] = (
+                res.t,
+                plotted_signal(res, sig),
+            )
+    return out
 
 
 def fig3(separate: Result, single: Result) -> Figure:
@@ -361,41 +431,61 @@ def fig3(separate: Result, single: Result) -> Figure:
     Returns
     -------
     matplotlib.figure.Figure
+        Its attribute ``tora_data`` is :func:`fig3_data`, the arrays each panel plots
+        (the lines are drawn from it).
     """
     import matplotlib.pyplot as plt
 
+    data = fig3_data(separate, single)
     fig, axes = plt.subplots(3, 2, figsize=(11, 10.5), sharex=True)
-    (a, b), (c, d), (e, f) = axes
-    p = FIG3_PANELS
-    _states(a, separate, f"(a) {p['a']}")
-    b.plot(separate.t, separate["sigma_x"], label=r"$\sigma_x$", color=CART)
-    b.plot(separate.t, separate["sigma_theta"], label=r"$\sigma_\theta$", color=ROTOR)
-    b.set_title(f"(b) {p['b']}", fontsize=9)
-    b.legend(fontsize=8)
-    c.plot(single.t, single["sigma_T"], label=r"$\sigma_T$", color="k")
-    c.set_title(f"(c) {p['c']}", fontsize=9)
-    c.legend(fontsize=8)
-    _states(d, single, f"(d) {p['d']}")
-    e.plot(
-        separate.t, separate.w_x, color="k", lw=2.5, alpha=0.35, label=r"$w_x = w_\theta$ (true)"
-    )
-    styles = (("separate", separate, "-"), ("single", single, "--"))
-    for name, res, ls in styles:
-        for axis, tex, color in (("x", "x", CART), ("theta", r"\theta", ROTOR)):
-            w, w_hat = res[f"w_{axis}"], res[f"w_hat_{axis}"]
-            e.plot(res.t, w_hat, ls=ls, color=color, lw=1, label=rf"$\hat w_{tex}$, {name}")
-            f.plot(res.t, w - w_hat, ls=ls, color=color, lw=1,
-                   label=rf"$w_{tex} - \hat w_{tex}$, {name}")  # fmt: skip
-    e.set_title(f"(e) {p['e']}", fontsize=9)
-    f.set_title(f"(f) {p['f']}", fontsize=9)
-    e.legend(fontsize=7, ncol=2)
-    f.legend(fontsize=7, ncol=2)
-    for ax in axes.flat:
+    for ax, (panel, curves) in zip(axes.flat, FIG3_CURVES.items(), strict=True):
+        for (_, _, label, style), (t, y) in zip(curves, data[panel].values(), strict=True):
+            ax.plot(t, y, label=label, **style)
+        if panel in "ad":
+            ax.axhline(0, color="k", lw=0.5)
+        ax.set_title(f"({panel}) {FIG3_PANELS[panel]}", fontsize=9)
+        ax.legend(fontsize=7 if panel in "ef" else 8, ncol=2 if panel in "ef" else 1)
         ax.grid(alpha=0.3)
     for ax in axes[-1]:
         ax.set_xlabel("t (s)")
     fig.tight_layout()
+    fig.tora_data = data
     return fig
+
+
+def _plain(text: str) -> str:
+    """Matplotlib text without its mathtext markup (``$\\hat w_x$`` -> ``w-hat_x``)."""
+    text = re.sub(r"\\hat\s*\{?(\w)\}?", r"\1-hat", text.replace("$", ""))
+    text = re.sub(r"\\([A-Za-z]+)", r"\1", text)
+    return " ".join(text.replace("{", "").replace("}", "").split())
+
+
+def alt_text(fig: Figure, limit: int = 600) -> str:
+    """A description of a figure for its ``alt`` text: ``fig.tora_alt`` if set, else the
+    suptitle and, per panel, its title, axis labels and legend entries ("" if it has none).
+
+    The report's build attaches it to every figure a notebook shows."""
+    explicit = getattr(fig, "tora_alt", None)
+    if explicit:
+        return str(explicit)
+    sup = getattr(fig, "_suptitle", None)
+    parts = [_plain(sup.get_text())] if sup is not None and sup.get_text() else []
+    for ax in fig.axes:
+        title = _plain(ax.get_title() or ax.get_title("left") or ax.get_title("right"))
+        y, x = _plain(ax.get_ylabel()), _plain(ax.get_xlabel())
+        curves = [_plain(a.get_label()) for a in (*ax.get_lines(), *ax.collections)]
+        curves = [c for c in curves if c and not c.startswith("_")]
+        desc = title
+        if y or x:
+            desc += f" ({y} against {x})" if y and x else f" ({y or 'against ' + x})"
+        if curves:
+            desc += ": " + ", ".join(dict.fromkeys(curves))
+        if desc.strip():
+            parts.append(desc.strip())
+    if not parts:
+        return ""
+    text = "Plot: " + "; ".join(dict.fromkeys(parts)) + "."
+    return text if len(text) <= limit else text[: limit - 1].rstrip() + "…"
 
 
 def animation_gif(

@@ -12,8 +12,11 @@ numba calls through its cache interface but which decides itself:
   (:data:`COMPILED_MODULES`). A folder that cannot be written is replaced by a private
   temporary one, with a one-line warning on stderr; nothing is ever written beside the
   sources.
-* under which key: the kernel's own key (the hash of the law function it was built from,
-  :func:`function_key`), so two laws never share a binary and an edited law misses.
+* under which key: the hash of the code the kernel is built from *as loaded in this
+  process* (:func:`function_key` of the kernel function: its bytecode and, recursively,
+  every compiled function and constant it reaches, the law's included), so two laws never
+  share a binary, an edited law misses, and a file edited on disk while a process runs
+  cannot put a binary of other sources under this key.
 * what happens to a corrupt file: it is deleted, the kernel recompiles, and a one-line
   warning says so.
 
@@ -32,6 +35,7 @@ import types
 from pathlib import Path
 
 import numba
+import numpy as np
 from numba.core.caching import CompileResultCacheImpl, FunctionCache, _CacheLocator
 from numba.core.registry import CPUDispatcher
 
@@ -43,6 +47,7 @@ _SRC = Path(__file__).resolve().parent
 # module here when it gains compiled code (a test checks this).
 COMPILED_MODULES = (
     "jit", "layout", "params", "plant", "observer", "noise", "laws", "registry", "kernel",
+    "host",
 )  # fmt: skip
 
 # Inlined helpers: compiled into their callers, never cached on their own.
@@ -127,6 +132,8 @@ def function_key(fn, _seen: set | None = None) -> str:
             h.update(function_key(ref, seen).encode())
         elif isinstance(ref, int | float | str | tuple):
             h.update(repr(ref).encode())
+        elif isinstance(ref, np.ndarray):  # a table of constants (an RK tableau)
+            h.update(ref.tobytes())
     return h.hexdigest()
 
 

@@ -39,18 +39,21 @@ into the loop at numba-IR level.
 
 from __future__ import annotations
 
+import hashlib
 import math
 import os
 import sys
 import time
+import types
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numba
 import numpy as np
-from numba import types
+from numba import types as nbtypes
 from numba.extending import intrinsic
 
+from .host import accelerations
 from .jit import cached_kernel, function_key
 from .layout import (
     BAD_TORQUE,
@@ -58,11 +61,15 @@ from .layout import (
     C_DWHTH,
     C_DWHX,
     C_MODEL,
+    C_VH,
     C_WHTH,
     C_WHX,
     C_X1,
+    C_XH,
     CORE_SIGNALS,
     CORE_STATES,
+    HOST_SIGNALS,
+    HOST_STATES,
     N_CONTROLLER_INPUT,
     N_CORE,
     N_CORE_SIGNAL,
@@ -128,8 +135,42 @@ METHODS = ("rk4", "rk45")
 _CHUNK_SECONDS = 0.2  # wall time of one round of chunks: Ctrl-C latency, progress rate
 
 # Same settings as tora.jit.njit, plus inlining into the caller at numba-IR level.
-_njit_inline = numba.njit(inline="always", cache=False, fastmath=False, error_model="numpy")
 _njit = numba.njit(cache=False, fastmath=False, error_model="numpy")
+
+
+def _twin(fn, tag: str):
+    """A copy of the closure ``fn`` whose code and qualified name carry ``tag``."""
+    code = fn.__code__.replace(co_name=f"{fn.__name__}_{tag}")
+    twin = types.FunctionType(code, fn.__globals__, code.co_name, fn.__defaults__, fn.__closure__)
+    twin.__qualname__ = f"{fn.__qualname__}_{tag}"
+    return twin
+
+
+def _compilers(tag: str):
+    """Decorators for the closures of one kernel build, ``(inline, plain)``.
+
+    The closures of every build share their code objects and qualified names, but numba
+    keys two things by them: its IR-level inlining (``inline="always"``) reuses what it
+    inlined first, and its symbol names (qualified name and a per-process counter) collide
+    when kernels compiled by different processes are loaded from the cache into one. So a
+    second law's kernel ran the first law's closures (its law function, its sizes). Each
+    build compiles copies named after ``tag``, a hash of what the kernel is built from.
+    """
+
+    def inline(fn):
+        return numba.njit(inline="always", cache=False, fastmath=False, error_model="numpy")(
+            _twin(fn, tag)
+        )
+
+    def plain(fn):
+        return _njit(_twin(fn, tag))
+
+    return inline, plain
+
+
+def _tag(law: Law, structure: Structure) -> str:
+    key = f"{law.form}:{structure}:{law.states}:{law.signals}:{function_key(law.fn)}"
+    return hashlib.sha256(key.encode()).hexdigest()[:12]
 
 
 @intrinsic
@@ -139,7 +180,7 @@ def _unowned(typingctx, arr):
     The alias is valid only while the owner of ``arr`` is alive; use it only inside a
     function that receives that owner as an argument.
     """
-    if not isinstance(arr, types.Array):
+    if not isinstance(arr, nbtypes.Array):
         return None
 
     def codegen(context, builder, sig, args):
@@ -158,14 +199,15 @@ def _unowned(typingctx, arr):
     return arr(arr), codegen
 
 
-def _full_form(law: Law):
+def _full_form(law: Law, tag: str):
     """The law's function in the full form ``(t, y, p, X, dX, Y) -> (u_cart, u_rotor, status)``."""
     fn = law.fn
+    _njit_closure, _njit_plain = _compilers(tag)
     if law.form == "full":
         return fn
     if law.form == "simple":
 
-        @_njit_inline
+        @_njit_closure
         def simple(t, y, p, X, dX, Y):
             u = fn(t, y, p)
             return u, u, OK
@@ -175,7 +217,7 @@ def _full_form(law: Law):
     def call(t, y, p):  # the slow path: back to the interpreter for every evaluation
         return float(fn(t, y, p))
 
-    @_njit
+    @_njit_plain
     def python(t, y, p, X, dX, Y):
         with numba.objmode(u="float64"):
             u = call(t, y, p)
@@ -184,16 +226,56 @@ def _full_form(law: Law):
     return python
 
 
-def _build(law: Law):
-    """Compile-ready functions of one law: the right-hand side and the chunked RK4 batch."""
-    law_fn = _full_form(law)
-    n_law = len(law.states)
-    n_state = N_CORE + n_law
-    n_signal = N_CORE_SIGNAL + len(law.signals)
+@dataclass(frozen=True)
+class Structure:
+    """What the TORA is mounted on: the ground (the paper) or a host mode (:mod:`tora.host`).
 
-    @_njit_inline
-    def rhs(t, X, w_x, w_th, P, L, nz, noisy, dX, Y, y):
-        """The closed loop: ``dX`` and the signals ``Y`` at ``(t, X)`` under the true ``w``.
+    ``lock_cart``/``lock_rotor`` fix the cart and the rotor to the nacelle (the locked
+    reference, the passive TMD with its rotor locked).
+    """
+
+    name: str
+    host: bool = False
+    lock_cart: bool = False
+    lock_rotor: bool = False
+
+    @property
+    def states(self) -> tuple[str, ...]:
+        return HOST_STATES if self.host else ()
+
+    @property
+    def signals(self) -> tuple[str, ...]:
+        return HOST_SIGNALS if self.host else ()
+
+
+STRUCTURES = {
+    s.name: s
+    for s in (
+        Structure("tora"),
+        Structure("host", host=True),
+        Structure("host-tmd", host=True, lock_rotor=True),
+        Structure("host-locked", host=True, lock_cart=True, lock_rotor=True),
+    )
+}
+
+
+def _build(law: Law, structure: Structure = STRUCTURES["tora"]):
+    """Compile-ready functions of one law on one structure: the right-hand side and the
+    chunked RK4 batch."""
+    tag = _tag(law, structure)
+    law_fn = _full_form(law, tag)
+    _njit_closure, _njit = _compilers(tag)
+    n_law = len(law.states)
+    has_host, lock_cart, lock_rotor = structure.host, structure.lock_cart, structure.lock_rotor
+    h0 = N_CORE + n_law  # the host's states follow the law's
+    n_state = N_CORE + n_law + len(structure.states)
+    y0 = N_CORE_SIGNAL + len(law.signals)  # the host's signals follow the law's
+    n_signal = y0 + len(structure.signals)
+
+    @_njit_closure
+    def rhs(t, X, w_x, w_th, F, P, L, nz, noisy, dX, Y, y):
+        """The closed loop: ``dX`` and the signals ``Y`` at ``(t, X)`` under the true ``w``
+        and, on a host structure, the wave force ``F`` (N).
 
         ``nz`` is the measurement noise held for this evaluation; ``y`` the law's input
         vector, whose ``[model]`` slots the caller has filled (:func:`fill_model`). Returns
@@ -210,6 +292,8 @@ def _build(law: Law):
         y[C_X1], y[C_X1 + 1], y[C_X1 + 2], y[C_X1 + 3] = m1, m2, m3, m4
         y[C_WHX], y[C_WHTH] = w_hat_x, w_hat_th
         y[C_DWHX], y[C_DWHTH] = X[S_DX + 1], X[S_DTH + 1]
+        if has_host:
+            y[C_XH], y[C_VH] = X[h0], X[h0 + 1]
         u_c, u_r, status = law_fn(t, y, L, X, dX, Y)
         if status == OK and not (math.isfinite(u_c) and math.isfinite(u_r)):
             status = BAD_TORQUE
@@ -217,9 +301,21 @@ def _build(law: Law):
         u_c = max(-u_max, min(u_max, u_c))
         u_r = max(-u_max, min(u_max, u_r))
         Y[Y_U] = u_c
-        dX[S_X1], dX[S_X2], dX[S_X3], dX[S_X4] = plant_rhs(
-            X[S_X1], X[S_X2], X[S_X3], X[S_X4], u_c, u_r, w_x, w_th, P
-        )
+        if has_host:
+            ddX, ddx, ddth = accelerations(
+                X[h0], X[h0 + 1], X[S_X1], X[S_X2], X[S_X3], X[S_X4], u_r, F, P,
+                lock_cart, lock_rotor,
+            )  # fmt: skip
+            if not lock_cart:
+                dX[S_X1], dX[S_X2] = X[S_X2] + w_x, ddx
+                if not lock_rotor:
+                    dX[S_X3], dX[S_X4] = X[S_X4] + w_th, ddth
+            dX[h0], dX[h0 + 1] = X[h0 + 1], ddX
+            Y[y0], Y[y0 + 1] = F, ddX
+        else:
+            dX[S_X1], dX[S_X2], dX[S_X3], dX[S_X4] = plant_rhs(
+                X[S_X1], X[S_X2], X[S_X3], X[S_X4], u_c, u_r, w_x, w_th, P
+            )
         exo_observer_rhs(X, S_ZX, m1, m2, P, P_OBSX, dX)
         exo_observer_rhs(X, S_ZTH, m3, m4, P, P_OBSTH, dX)
         dX[S_DX], dX[S_DX + 1] = levant_rhs(X[S_DX], X[S_DX + 1], w_hat_x, P[P_G0], P[P_G1])
@@ -228,13 +324,14 @@ def _build(law: Law):
         Y[Y_WHX], Y[Y_WHTH] = w_hat_x, w_hat_th
         return status, u_c, u_r
 
-    @_njit_inline
+    @_njit_closure
     def fill_model(y, P):
         """The ``[model]`` parameters into the law's input vector (constant over a run)."""
         for i in range(5):
             y[C_MODEL + i] = P[P_MODEL + i]
+        y[C_XH], y[C_VH] = 0.0, 0.0
 
-    @_njit_inline
+    @_njit_closure
     def draw(P, sample, nz, noisy):
         """Measurement noise of control sample ``sample`` (zeros when the run has none)."""
         if noisy:
@@ -245,7 +342,7 @@ def _build(law: Law):
             for c in range(4):
                 nz[c] = 0.0
 
-    @_njit_inline
+    @_njit_closure
     def check(X, bound):
         bad = OK
         for i in range(n_state):
@@ -256,7 +353,7 @@ def _build(law: Law):
         return bad
 
     @_njit
-    def advance(X_, P_, L_, k0, k1, n_steps, dt, decim, period, noisy,
+    def advance(X_, P_, L_, F_, k0, k1, n_steps, dt, decim, period, noisy,
                 out_X_, out_Y_, hold_, X_stop_, work, ys):  # fmt: skip
         """Advance one trajectory from step ``k0`` to ``k1`` (exclusive) on unowned aliases.
 
@@ -268,6 +365,7 @@ def _build(law: Law):
         X = _unowned(X_)
         P = _unowned(P_)
         L = _unowned(L_)
+        Ft = _unowned(F_)  # the host force at t = i dt / 2 (host structures)
         out_X = _unowned(out_X_)
         out_Y = _unowned(out_Y_)
         hold = _unowned(hold_)
@@ -291,7 +389,8 @@ def _build(law: Law):
                 for s in range(4):
                     if s == 0:  # k1 at (t, X): also the recorded sample
                         w_x, w_th = disturbance(t, P)
-                        status, _, _ = rhs(t, X, w_x, w_th, P, L, nz, noisy, K[0], Yr, y)
+                        F = Ft[2 * k] if has_host else 0.0
+                        status, _, _ = rhs(t, X, w_x, w_th, F, P, L, nz, noisy, K[0], Yr, y)
                         if k % decim == 0:
                             j = k // decim
                             out_X[j, :] = X
@@ -306,8 +405,9 @@ def _build(law: Law):
                         for i in range(n_state):
                             Xs[i] = X[i] + c * dt * K[s - 1, i]
                         w_x, w_th = disturbance(t + c * dt, P)
+                        F = Ft[2 * k + (2 if s == 3 else 1)] if has_host else 0.0
                         st, _, _ = rhs(
-                            t + c * dt, Xs, w_x, w_th, P, L, nz, noisy, K[s], Yscratch, y
+                            t + c * dt, Xs, w_x, w_th, F, P, L, nz, noisy, K[s], Yscratch, y
                         )
                         status = max(status, st)
                 if status != OK:
@@ -322,7 +422,8 @@ def _build(law: Law):
                     for i in range(n_signal):
                         Yr[i] = 0.0
                     draw(P, k // period, nz, noisy)
-                    status, hold[0], hold[1] = rhs(t, X, w_x, w_th, P, L, nz, noisy, K[0], Yr, y)
+                    F = Ft[2 * k] if has_host else 0.0
+                    status, hold[0], hold[1] = rhs(t, X, w_x, w_th, F, P, L, nz, noisy, K[0], Yr, y)
                 Yr[Y_WX], Yr[Y_WTH] = w_x, w_th
                 if k % decim == 0:
                     j = k // decim
@@ -342,11 +443,29 @@ def _build(law: Law):
                     for i in range(N_PLANT):
                         Xs[i] = X[i] + c * dt * K[s - 1, i] if s > 0 else X[i]
                     wx, wth = disturbance(t + c * dt, P)
-                    K[s, S_X1], K[s, S_X2], K[s, S_X3], K[s, S_X4] = plant_rhs(
-                        Xs[S_X1], Xs[S_X2], Xs[S_X3], Xs[S_X4], hold[0], hold[1], wx, wth, P
-                    )
+                    if has_host:
+                        for i in range(h0, n_state):
+                            Xs[i] = X[i] + c * dt * K[s - 1, i] if s > 0 else X[i]
+                        F = Ft[2 * k + (0 if s == 0 else (2 if s == 3 else 1))]
+                        ddX, ddx, ddth = accelerations(
+                            Xs[h0], Xs[h0 + 1], Xs[S_X1], Xs[S_X2], Xs[S_X3], Xs[S_X4],
+                            hold[1], F, P, lock_cart, lock_rotor,
+                        )  # fmt: skip
+                        K[s, S_X1], K[s, S_X2], K[s, S_X3], K[s, S_X4] = 0.0, 0.0, 0.0, 0.0
+                        if not lock_cart:
+                            K[s, S_X1], K[s, S_X2] = Xs[S_X2] + wx, ddx
+                            if not lock_rotor:
+                                K[s, S_X3], K[s, S_X4] = Xs[S_X4] + wth, ddth
+                        K[s, h0], K[s, h0 + 1] = Xs[h0 + 1], ddX
+                    else:
+                        K[s, S_X1], K[s, S_X2], K[s, S_X3], K[s, S_X4] = plant_rhs(
+                            Xs[S_X1], Xs[S_X2], Xs[S_X3], Xs[S_X4], hold[0], hold[1], wx, wth, P
+                        )
                 for i in range(N_PLANT):
                     X[i] += dt / 6.0 * (K[0, i] + 2.0 * K[1, i] + 2.0 * K[2, i] + K[3, i])
+                if has_host:
+                    for i in range(h0, n_state):
+                        X[i] += dt / 6.0 * (K[0, i] + 2.0 * K[1, i] + 2.0 * K[2, i] + K[3, i])
             bad = check(X, bound)
             if bad != OK:
                 X_stop[:] = X
@@ -354,7 +473,7 @@ def _build(law: Law):
         return RUNNING, k1
 
     @_njit
-    def advance_local(X_, P_, L_, k0, k1, n_steps, dt, decim, period, noisy, method, rtol,
+    def advance_local(X_, P_, L_, F_, k0, k1, n_steps, dt, decim, period, noisy, method, rtol,
                       atol, out_X_, out_Y_, hold_, X_stop_, work, ys):  # fmt: skip
         """:func:`advance` on this thread's copies of the state and the held signals.
 
@@ -369,13 +488,13 @@ def _build(law: Law):
             s, k = advance_rk45(X, P_, L_, k0, k1, n_steps, dt, decim, rtol, atol,
                                 out_X_, out_Y_, hold, X_stop_, work, ys)  # fmt: skip
         else:
-            s, k = advance(X, P_, L_, k0, k1, n_steps, dt, decim, period, noisy,
+            s, k = advance(X, P_, L_, F_, k0, k1, n_steps, dt, decim, period, noisy,
                            out_X_, out_Y_, hold, X_stop_, work, ys)  # fmt: skip
         X_[:] = X
         hold_[:] = hold
         return s, k
 
-    def advance_batch(X, P, L, idx, k0, k1, n_steps, dt, decim, period, noisy, method, rtol,
+    def advance_batch(X, P, L, F, idx, k0, k1, n_steps, dt, decim, period, noisy, method, rtol,
                       atol, out_X, out_Y, hold, status, k_stop, X_stop):  # fmt: skip
         """Advance the running trajectories ``idx`` of a batch over steps ``[k0, k1)``."""
         work = np.zeros((12, n_state))  # n_state >= N_CORE > 4
@@ -383,7 +502,7 @@ def _build(law: Law):
         for m in idx:
             if status[m] != RUNNING:
                 continue
-            s, k = advance_local(X[m], P[m], L[m], k0, k1, n_steps, dt, decim, period, noisy,
+            s, k = advance_local(X[m], P[m], L[m], F[m], k0, k1, n_steps, dt, decim, period, noisy,
                                  method, rtol, atol, out_X[m], out_Y[m], hold[m], X_stop[m],
                                  work, ys)  # fmt: skip
             if s != RUNNING:
@@ -425,9 +544,9 @@ def _build(law: Law):
         if h <= 0.0:
             h = dt
         n_out = out_X.shape[0]
-        j = 0 if k0 == 0 else int(math.floor(t / t_out + 1e-9)) + 1
+        j = 0 if k0 == 0 else math.floor(t / t_out + 1e-9) + 1
         w_x, w_th = disturbance(t, P)
-        st, _, _ = rhs(t, X, w_x, w_th, P, L, nz, False, K[0], Yr, y)
+        st, _, _ = rhs(t, X, w_x, w_th, 0.0, P, L, nz, False, K[0], Yr, y)
         if j == 0:
             out_X[0, :] = X
             out_Y[0, :] = Yr
@@ -445,7 +564,7 @@ def _build(law: Law):
                         acc += _A[s, r] * K[r, i]
                     Xs[i] = X[i] + h * acc
                 w_x, w_th = disturbance(t + _C[s] * h, P)
-                st, _, _ = rhs(t + _C[s] * h, Xs, w_x, w_th, P, L, nz, False, K[s], Yr, y)
+                st, _, _ = rhs(t + _C[s] * h, Xs, w_x, w_th, 0.0, P, L, nz, False, K[s], Yr, y)
                 status = max(status, st)
             if status != OK:
                 X_stop[:] = X
@@ -479,7 +598,7 @@ def _build(law: Law):
                     w_x, w_th = disturbance(j * t_out, P)
                     for i in range(n_signal):
                         Yr[i] = 0.0
-                    rhs(j * t_out, Xs, w_x, w_th, P, L, nz, False, Kd, Yr, y)
+                    rhs(j * t_out, Xs, w_x, w_th, 0.0, P, L, nz, False, Kd, Yr, y)
                     out_X[j, :] = Xs
                     out_Y[j, :] = Yr
                     j += 1
@@ -503,62 +622,68 @@ def _build(law: Law):
             return OK, n_steps
         return RUNNING, k1
 
-    def rhs_python(t, X, w_x, w_th, P, L, nz):
+    def rhs_python(t, X, w_x, w_th, P, L, nz, F):
         """The closed-loop right-hand side as a Python call: ``(dX, Y, status)``."""
         dX = np.zeros(n_state)
         Y = np.zeros(n_signal)
         y = np.zeros(N_CONTROLLER_INPUT)
         fill_model(y, P)
-        status, _, _ = rhs(t, X, w_x, w_th, P, L, nz, True, dX, Y, y)
+        if has_host:
+            y[C_XH], y[C_VH] = X[h0], X[h0 + 1]
+        status, _, _ = rhs(t, X, w_x, w_th, F, P, L, nz, True, dX, Y, y)
         return dX, Y, status
 
-    return advance_batch, rhs_python, n_state, n_signal
+    return _twin(advance_batch, tag), _twin(rhs_python, tag), n_state, n_signal
 
 
 @dataclass
 class Kernel:
-    """The compiled functions of one law (:func:`kernel`)."""
+    """The compiled functions of one law on one structure (:func:`kernel`)."""
 
     law: Law
     batch: numba.core.registry.CPUDispatcher
     rhs: numba.core.registry.CPUDispatcher
     n_state: int
     n_signal: int
+    structure: Structure = STRUCTURES["tora"]
 
     @property
     def state_names(self) -> tuple[str, ...]:
-        """The closed-loop state: the core (:data:`tora.layout.CORE_STATES`), then the law's."""
-        return (*CORE_STATES, *self.law.states)
+        """The closed-loop state: the core (:data:`tora.layout.CORE_STATES`), the law's,
+        then the host's (:data:`tora.layout.HOST_STATES`) on a host structure."""
+        return (*CORE_STATES, *self.law.states, *self.structure.states)
 
     @property
     def signal_names(self) -> tuple[str, ...]:
-        """The recorded signals: the core, then the law's."""
-        return (*CORE_SIGNALS, *self.law.signals)
+        """The recorded signals: the core, the law's, then the host's."""
+        return (*CORE_SIGNALS, *self.law.signals, *self.structure.signals)
 
 
-_KERNELS: dict[int, Kernel] = {}
+_KERNELS: dict[tuple[int, str], Kernel] = {}
 
 
-def kernel(law: Law | str) -> Kernel:
+def kernel(law: Law | str, structure: Structure | str = "tora") -> Kernel:
     """The compiled kernel of ``law``, built on first use and kept for the process.
 
     The binary is cached on disk under the law function's key (:func:`tora.jit.function_key`),
     except for plain-Python laws, whose kernel calls back into the interpreter.
     """
     law = get_law(law)
-    found = _KERNELS.get(id(law))
+    structure = STRUCTURES[structure] if isinstance(structure, str) else structure
+    found = _KERNELS.get((id(law), structure.name))
     if found is not None and found.law is law:
         return found
-    batch_py, rhs_py, n_state, n_signal = _build(law)
+    batch_py, rhs_py, n_state, n_signal = _build(law, structure)
     if law.form == "python":
         batch = numba.njit(nogil=True, error_model="numpy")(batch_py)
         rhs = numba.njit(error_model="numpy")(rhs_py)
     else:
-        key = f"{law.form}:{len(law.states)}:{len(law.signals)}:{function_key(law.fn)}"
+        # the code as loaded in this process, the law's included (tora.jit)
+        key = f"{law.form}:{structure}:{function_key(batch_py)}"
         batch = cached_kernel(batch_py, key)
         rhs = cached_kernel(rhs_py, key)
-    k = Kernel(law, batch, rhs, n_state, n_signal)
-    _KERNELS[id(law)] = k
+    k = Kernel(law, batch, rhs, n_state, n_signal, structure)
+    _KERNELS[id(law), structure.name] = k
     return k
 
 
@@ -645,6 +770,8 @@ def simulate_batch(
     sim: Sim,
     threads: int | None = None,
     progress: bool | None = None,
+    structure: Structure | str = "tora",
+    F: np.ndarray | None = None,
 ) -> BatchOutput:
     """Integrate N closed-loop trajectories of ``law`` with RK4 at the fixed step ``[sim] dt``.
 
@@ -664,6 +791,11 @@ def simulate_batch(
         Worker threads (default: all cores); the result does not depend on it.
     progress : bool, optional
         Draw a progress bar (default: on a terminal, for runs longer than about 3 s).
+    structure : str, optional
+        A key of :data:`STRUCTURES`: ``"tora"`` (the paper) or a host structure.
+    F : array (N, 2 n_steps + 1) or (2 n_steps + 1,), optional
+        On a host structure: the wave force on the host (N) at ``t = i dt / 2``, the times
+        RK4 evaluates.
 
     Raises
     ------
@@ -672,7 +804,7 @@ def simulate_batch(
     KeyboardInterrupt
         Ctrl-C: the run stops at the end of the current chunk (about 0.2 s).
     """
-    k = kernel(law)
+    k = kernel(law, structure)
     X0 = np.array(np.atleast_2d(X0), dtype=float, order="C")
     n = X0.shape[0]
     if X0.shape[1] != k.n_state:
@@ -684,6 +816,18 @@ def simulate_batch(
     L = np.array(np.broadcast_to(L, (n, L.shape[-1])), dtype=float, order="C")
     if L.shape[1] == 0:  # numba needs a non-empty row to take a view of
         L = np.zeros((n, 1))
+    n_table = 2 * sim.n_steps + 1
+    if k.structure.host:
+        if F is None or np.shape(F)[-1] != n_table:
+            raise ConfigError(
+                f"structure {k.structure.name!r}: the host force needs {n_table} samples "
+                f"(t = i dt / 2 up to t_final), got {None if F is None else np.shape(F)}"
+            )
+        F = np.array(np.broadcast_to(np.atleast_2d(F), (n, n_table)), dtype=float, order="C")
+        if sim.method != "rk4":
+            raise ConfigError("config: [sim] method = 'rk45' is not available on a host structure")
+    else:
+        F = np.zeros((n, 1))
     check_budget(sim, n, k.n_state, k.n_signal)
     n_steps, decim, period = sim.n_steps, sim.decimation, sim.period_steps
     method = METHODS.index(sim.method)
@@ -721,7 +865,7 @@ def simulate_batch(
     )
 
     def run(idx: np.ndarray, k0: int, k1: int) -> None:
-        k.batch(X, P, L, idx, k0, k1, *args)
+        k.batch(X, P, L, F, idx, k0, k1, *args)
 
     bar = _progress(n_steps + 1, progress)
     pool = ThreadPoolExecutor(threads) if threads > 1 else None

@@ -29,6 +29,7 @@ __all__ = [
     "ConfigError",
     "Differentiator",
     "Disturbance",
+    "Host",
     "Initial",
     "Model",
     "Noise",
@@ -339,6 +340,36 @@ class Noise(_Table):
         return any(getattr(self, f"std_x{i}") > 0 for i in range(1, 5))
 
 
+# The host of the floating-wind study (docs/fowt.md): the first tower fore-aft mode of the
+# NREL 5 MW reference turbine (Jonkman et al. 2009, NREL/TP-500-38060: 0.324 Hz), Froude-
+# scaled at 1:HOST_SCALE so that it sits near the TORA's cart frequency, with the modal
+# mass set by the mass ratio mu = (M_x + m_e) / M_h = HOST_MU, and 1 % structural damping.
+HOST_SCALE = 30.0
+HOST_FULL_SCALE_HZ = 0.324
+HOST_MU = 0.05
+_HOST_MASS = (1.3608 + 0.096) / HOST_MU
+_HOST_OMEGA = 2 * math.pi * HOST_FULL_SCALE_HZ * math.sqrt(HOST_SCALE)
+
+
+@dataclass(frozen=True)
+class Host(_Table):
+    """One fore-aft mode of a floating turbine carrying the TORA in its nacelle (issue 13).
+
+    Defaults: the NREL 5 MW tower's first fore-aft mode (0.324 Hz) Froude-scaled at
+    1:30 (frequency x sqrt(30): 1.775 Hz), a modal mass for the mass ratio
+    ``mu = (M_x + m_e) / M_h = 0.05`` and 1 % of critical damping; see docs/fowt.md.
+    """
+
+    table = "host"
+    M_h: float = _p(_HOST_MASS, "kg", doc="modal mass of the host mode")
+    K_h: float = _p(_HOST_MASS * _HOST_OMEGA**2, "N/m", doc="modal stiffness of the host mode")
+    zeta_h: float = _p(0.01, "1", "nonnegative", doc="damping ratio of the host mode")
+    c_x: float = _p(0.0, "N s/m", "nonnegative", doc="viscous damper between cart and nacelle")
+    k_tmd: float = _p(
+        0.0, "N/m", "nonnegative", doc="passive TMD spring replacing k_x when > 0 (fowt-tmd)"
+    )
+
+
 @dataclass(frozen=True)
 class Baselines(_Table):
     """Gains of the baselines the paper argues against (claim P9), designed by stated rules.
@@ -383,7 +414,8 @@ class Baselines(_Table):
 _TABLES: dict[str, type[_Table]] = {
     cls.table: cls
     for cls in (
-        Plant, Model, Smc, Observer, Differentiator, Disturbance, Initial, Sim, Noise, Baselines
+        Plant, Model, Smc, Observer, Differentiator, Disturbance, Initial, Sim, Noise, Host,
+        Baselines,
     )
 }  # fmt: skip
 
@@ -401,6 +433,7 @@ class Config:
     initial: Initial = field(default_factory=Initial)
     sim: Sim = field(default_factory=Sim)
     noise: Noise = field(default_factory=Noise)
+    host: Host = field(default_factory=Host)
     baselines: Baselines = field(default_factory=Baselines)
 
     @property

@@ -1,0 +1,151 @@
+"""The TORA in the nacelle of a floating turbine: one host mode carrying the cart and rotor.
+
+Generalised coordinates ``q = (X, x, theta)``: the nacelle displacement ``X`` (the host's
+fore-aft mode), the cart position ``x`` *relative to the nacelle* and the rotor angle
+``theta``, so the TORA's states stay those the paper's controller measures. With
+``m = M_x + m_e``, ``c = m_e l cos(theta)`` and ``j = m_e l^2 + I``, the proof mass sits at
+``X + x + l sin(theta)`` along the motion and the energies are
+
+    T = 1/2 M_h X'^2 + 1/2 m (X' + x')^2 + c theta' (X' + x') + 1/2 j theta'^2,
+    V = 1/2 K_h X^2 + 1/2 k_x x^2,
+
+with Rayleigh dissipation ``1/2 c_h X'^2 + 1/2 c_x x'^2`` (``c_h = 2 zeta_h sqrt(K_h M_h)``),
+the wave force ``F`` on ``X`` and the torque ``u`` on ``theta``. Lagrange's equations:
+
+    (M_h + m) X'' + m x'' + c theta'' = F - K_h X - c_h X' + m_e l sin(theta) theta'^2
+    m X''         + m x'' + c theta'' =   - k_x x  - c_x x' + m_e l sin(theta) theta'^2
+    c X''         + c x'' + j theta'' = u
+
+The difference of the first two rows gives ``M_h X'' = F - K_h X - c_h X' + k_x x + c_x x'``
+(the host feels the cart's spring and damper); the last two are eq. (1) of the paper with
+the nacelle's acceleration ``X''`` as an inertial load, and reduce to it exactly as
+``M_h -> infinity`` (``X'' -> 0``). Locked variants: with the rotor locked (a passive TMD)
+``theta' = 0`` and ``m x'' = -k x - c_x x' - m X''``; with cart and rotor locked the host
+alone carries ``M_h + m``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from .jit import njit
+from .layout import N_PARAM, P_HOST, P_PLANT, PLANT_I, PLANT_L, PLANT_ME, PLANT_MX
+from .params import Config
+
+if TYPE_CHECKING:
+    import control as ct
+
+__all__ = ["accelerations", "energy", "host_damping", "host_vector", "nlsys", "power_balance"]
+
+# slots of the host block in the core parameter vector
+H_MH, H_KH, H_CH, H_CX, H_KX = 0, 1, 2, 3, 4
+
+
+def host_damping(M_h: float, K_h: float, zeta_h: float) -> float:
+    """``c_h = 2 zeta_h sqrt(K_h M_h)`` (N s/m)."""
+    return 2.0 * zeta_h * math.sqrt(K_h * M_h)
+
+
+def host_vector(config: Config) -> np.ndarray:
+    """The host block ``M_h, K_h, c_h, c_x, k`` (kg, N/m, N s/m, N s/m, N/m): ``k`` is the
+    cart spring, ``[host] k_tmd`` when set (the passive TMD), else ``[plant] k_x``."""
+    h, pl = config.host, config.plant
+    k = h.k_tmd if h.k_tmd > 0 else pl.k_x
+    return np.array([h.M_h, h.K_h, host_damping(h.M_h, h.K_h, h.zeta_h), h.c_x, k])
+
+
+@njit
+def accelerations(Xh, Vh, x1, x2, x3, x4, u, F, p, lock_cart, lock_rotor):
+    """``(X'', x'', theta'')`` of the coupled model (module docstring), SI units.
+
+    Parameters
+    ----------
+    Xh, Vh : float
+        Nacelle displacement (m) and velocity (m/s).
+    x1, x2, x3, x4 : float
+        Cart position and velocity relative to the nacelle (m, m/s), rotor angle and rate
+        (rad, rad/s).
+    u, F : float
+        Torque (N m) and wave force on the host (N).
+    p : ndarray
+        Core parameter vector: the TORA at :data:`tora.layout.P_PLANT`, the host block
+        (:func:`host_vector`) at :data:`tora.layout.P_HOST`.
+    lock_cart, lock_rotor : bool
+        Cart and rotor fixed to the nacelle (reference), rotor fixed (passive TMD).
+    """
+    me, mx = p[P_PLANT + PLANT_ME], p[P_PLANT + PLANT_MX]
+    inertia, l = p[P_PLANT + PLANT_I], p[P_PLANT + PLANT_L]
+    M_h, K_h, c_h = p[P_HOST + H_MH], p[P_HOST + H_KH], p[P_HOST + H_CH]
+    c_x, k = p[P_HOST + H_CX], p[P_HOST + H_KX]
+    m = mx + me
+    if lock_cart:
+        return (F - K_h * Xh - c_h * Vh) / (M_h + m), 0.0, 0.0
+    cart = k * x1 + c_x * x2  # the cart's spring and damper, acting between cart and host
+    ddX = (F - K_h * Xh - c_h * Vh + cart) / M_h
+    if lock_rotor:
+        return ddX, -cart / m - ddX, 0.0
+    c = me * l * math.cos(x3)
+    j = me * l * l + inertia
+    r2 = -cart + me * l * math.sin(x3) * x4 * x4 - m * ddX
+    r3 = u - c * ddX
+    den = m * j - c * c
+    return ddX, (j * r2 - c * r3) / den, (m * r3 - c * r2) / den
+
+
+def energy(q: np.ndarray, config: Config | None = None) -> np.ndarray:
+    """``T + V`` of the module docstring (J) for states ``(..., 6)``: ``x1..x4, X, X'``."""
+    cfg = config or Config()
+    pl = cfg.plant
+    k = host_vector(cfg)[H_KX]
+    q = np.asarray(q, dtype=float)
+    x1, x2, x3, x4, X, V = np.moveaxis(q, -1, 0)
+    m = pl.M_x + pl.m_e
+    c = pl.m_e * pl.l * np.cos(x3)
+    j = pl.m_e * pl.l**2 + pl.I
+    T = 0.5 * cfg.host.M_h * V**2 + 0.5 * m * (V + x2) ** 2 + c * x4 * (V + x2) + 0.5 * j * x4**2
+    return T + 0.5 * cfg.host.K_h * X**2 + 0.5 * k * x1**2
+
+
+def power_balance(q: np.ndarray, u: np.ndarray, F: np.ndarray, config: Config | None = None):
+    """``dH/dt = F X' + u theta' - c_h X'^2 - c_x x'^2`` (W): the power of the wave force and
+    the motor, less the dampers'."""
+    cfg = config or Config()
+    hv = host_vector(cfg)
+    q = np.asarray(q, dtype=float)
+    x2, x4, V = q[..., 1], q[..., 3], q[..., 5]
+    return F * V + u * x4 - hv[H_CH] * V**2 - hv[H_CX] * x2**2
+
+
+def core_vector(config: Config) -> np.ndarray:
+    """A core parameter vector holding only the blocks :func:`accelerations` reads."""
+    p = np.zeros(N_PARAM)
+    pl = config.plant
+    p[P_PLANT : P_PLANT + 5] = [pl.m_e, pl.M_x, pl.k_x, pl.I, pl.l]
+    p[P_HOST : P_HOST + 5] = host_vector(config)
+    return p
+
+
+def nlsys(config: Config | None = None, name: str = "tora_host") -> ct.NonlinearIOSystem:
+    """python-control view of the coupled model: states ``x1..x4, X, X_dot``, inputs
+    ``u`` (N m) and ``F`` (N); its update function calls :func:`accelerations`."""
+    import control as ct
+
+    p = core_vector(config or Config())
+
+    def update(t, x, inp, params):
+        ddX, ddx, ddth = accelerations(
+            x[4], x[5], x[0], x[1], x[2], x[3], inp[0], inp[1], p, False, False
+        )
+        return np.array([x[1], ddx, x[3], ddth, x[5], ddX])
+
+    return ct.nlsys(
+        update,
+        None,
+        states=["x1", "x2", "x3", "x4", "X", "X_dot"],
+        inputs=["u", "F"],
+        outputs=["x1", "x2", "x3", "x4", "X", "X_dot"],
+        name=name,
+    )

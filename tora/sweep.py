@@ -1,0 +1,969 @@
+"""Parameter sweeps: a study (grid or random design) run into an :class:`xarray.Dataset`.
+
+A study is a TOML file (or a dict of the same structure)::
+
+    scenario = "dosmc-single"        # the run every point starts from (tora scenarios)
+    law = "lqr"                      # optional: another registered law, or a list of laws,
+                                     # swept as the dimension "law"
+    [set]                            # optional: values of every point (dotted TABLE.KEY)
+    "sim.t_final" = 5.0
+    [grid]                           # full factorial: one dimension per key, in this order
+    "initial.x1" = [0.05, 0.1, 0.2]
+    "smc.G_T" = [50, 100]
+    # law = ["single", "lqr"]       # the law can be a grid dimension too
+    # ... or, instead of [grid]:
+    [random]                         # n draws along the dimension "run"
+    n = 1000
+    seed = 7
+    "plant.m_e" = { uniform = [0.08, 0.11] }   # also normal = [mean, std],
+    "initial.x3" = { normal = [0.26, 0.05] }   # loguniform = [lo, hi], choice = [...]
+    [output]                         # optional: keep these signals, every decimate-th sample
+    keep = ["x1", "x3"]
+    decimate = 100
+
+Each point is exactly the run ``tora.run_scenario(scenario, law=law, **tables)`` with the
+``[set]`` and the point's values as ``tables``: its metrics are the same, bit for bit.
+Points are resolved first (every config is validated before anything runs), grouped into
+batches that share the law, the batch-wide ``[sim]`` values (step, horizon, output and
+control intervals, limits) and whether noise is on, and run in chunks with
+:func:`tora.kernel.simulate_batch`, each chunk reduced to its metrics at once, so memory
+grows with the points, not with points x samples. Chunks run on the local threads or as
+tasks on a Dask cluster (``scheduler="tcp://HOST:PORT"``, results identical).
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import itertools
+import json
+import math
+import numbers
+import os
+import sys
+import tomllib
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import laws as _laws  # noqa: F401  (registers the built-in laws)
+from .bridge import decode, logged_signals
+from .kernel import check_budget, simulate_batch
+from .layout import N_CORE_SIGNAL
+from .metrics import diverged_metrics, metrics
+from .params import _TABLES, Config, ConfigError, Sim
+from .provenance import provenance
+from .registry import LAWS, Law, get_law
+from .result import Result, SimulationError, write_atomic
+from .scenarios import SCENARIOS, _resolve, scenario
+
+__all__ = [
+    "SWEEP_ENV",
+    "Study",
+    "load",
+    "load_study",
+    "run_chunk",
+    "save",
+    "sweep",
+    "to_netcdf",
+]
+
+#: Environment variable naming the default Dask scheduler (``tcp://HOST:PORT``).
+SWEEP_ENV = "TORA_SCHEDULER"
+#: Seconds to wait for a scheduler (and for its first worker) before giving up.
+CONNECT_TIMEOUT = 5.0
+
+_TOP_KEYS = ("scenario", "law", "title", "description", "set", "grid", "random", "output")
+_DISTRIBUTIONS = ("uniform", "normal", "loguniform", "choice")
+_LAW = "law"
+_RUN = "run"
+_TIME = "time"
+
+# Chunks of points: the output of one chunk stays below _CHUNK_BYTES, and the first round
+# of time chunks of simulate_batch (min(n_steps + 1, _KERNEL_FIRST_STEPS) steps of every
+# trajectory of the chunk) below _CHUNK_SECONDS, so Ctrl-C stops a sweep as fast as a run.
+_CHUNK_BYTES = 64e6
+_CHUNK_SECONDS = 0.25
+_KERNEL_FIRST_STEPS = 2000
+_STEP_SECONDS = {"python": 1e-5}  # pessimistic cost of one RK4 step; compiled laws: 1e-6
+_MAX_CHUNK = 1000
+
+
+# --- the study -----------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Study:
+    """A validated study: its scenario, laws, fixed values, design and output."""
+
+    scenario: str
+    law: str | None  # the fixed law (None: the scenario's own, or swept)
+    laws: tuple[str, ...] = ()  # a top-level list: the leading dimension "law"
+    sets: dict[str, Any] = field(default_factory=dict)
+    grid: tuple[tuple[str, tuple], ...] = ()
+    n: int = 0  # random design: number of draws (0: no [random])
+    seed: int = 0
+    draws: tuple[tuple[str, str, tuple], ...] = ()  # (key, distribution, arguments)
+    keep: tuple[str, ...] = ()
+    decimate: int = 1
+    title: str = ""
+    raw: dict = field(default_factory=dict)
+
+    @property
+    def design(self) -> str:
+        return "random" if self.n else ("grid" if self.grid else "single")
+
+    def hash(self) -> str:
+        """SHA-256 of the study's canonical JSON."""
+        return hashlib.sha256(_canonical(self.raw).encode()).hexdigest()
+
+
+def _json_default(obj: Any) -> Any:
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    return str(obj)
+
+
+def _canonical(obj: Any) -> str:
+    return json.dumps(obj, sort_keys=True, separators=(",", ":"), default=_json_default)
+
+
+def _one_line(exc: BaseException | str) -> str:
+    return " ".join(str(exc).split()) or type(exc).__name__
+
+
+def _is_number(v: Any) -> bool:
+    return isinstance(v, numbers.Real) and not isinstance(v, bool | np.bool_)
+
+
+def _show(v: Any) -> str:
+    if isinstance(v, np.generic):
+        v = v.item()
+    return repr(v)
+
+
+def _read_toml(path: Path) -> dict[str, Any]:
+    try:
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        raise ConfigError(f"study: file not found: {path}") from None
+    except IsADirectoryError:
+        raise ConfigError(f"study: {path}: is a directory, not a TOML file") from None
+    except OSError as exc:
+        raise ConfigError(f"study: {path}: cannot read: {exc.strerror or exc}") from None
+    if raw.startswith(b"\xef\xbb\xbf"):
+        raw = raw[3:]
+    if b"\x00" in raw:
+        raise ConfigError(f"study: {path}: not a text file (it contains NUL bytes)")
+    try:
+        return tomllib.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"study: {path}: not UTF-8 text (offset {exc.start})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"study: {path}: not valid TOML: {_one_line(exc)}") from None
+
+
+def _flatten(table: Mapping[str, Any], where: str, leaf_dicts: bool) -> dict[str, Any]:
+    """``{"plant": {"m_e": v}}`` (unquoted TOML dotted keys) and ``{"plant.m_e": v}`` alike.
+
+    ``leaf_dicts``: a value that is a dict under a full ``TABLE.KEY`` is a leaf (the
+    distribution tables of ``[random]``).
+    """
+    out: dict[str, Any] = {}
+
+    def put(key: str, value: Any) -> None:
+        if key in out:
+            raise ConfigError(f"study: [{where}] {key!r}: given twice")
+        out[key] = value
+
+    for key, value in table.items():
+        if not isinstance(key, str):
+            raise ConfigError(f"study: [{where}] key {key!r}: must be a string")
+        if isinstance(value, Mapping) and "." not in key and key in _TABLES:
+            for sub, v in value.items():
+                if isinstance(v, Mapping) and not leaf_dicts:
+                    raise ConfigError(
+                        f"study: [{where}] '{key}.{sub}' = {_show(v)}: must be a number"
+                    )
+                put(f"{key}.{sub}", v)
+        else:
+            put(key, value)
+    return out
+
+
+def _check_key(key: str, where: str) -> tuple[str, str]:
+    table, dot, name = key.partition(".")
+    if not dot or not table or not name or "." in name:
+        raise ConfigError(
+            f"study: [{where}] {key!r}: must be a dotted TABLE.KEY (e.g. 'initial.x1')"
+            + (" or law" if where in ("grid", "random") else "")
+        )
+    if table not in _TABLES:
+        raise ConfigError(
+            f"study: [{where}] {key!r}: unknown table [{table}] (allowed: {', '.join(_TABLES)})"
+        )
+    names = [f.name for f in fields(_TABLES[table])]  # type: ignore[arg-type]
+    if name not in names:
+        raise ConfigError(
+            f"study: [{where}] {key!r}: unknown key {name!r} in [{table}] "
+            f"(allowed: {', '.join(names)})"
+        )
+    return table, name
+
+
+def _check_law(name: Any, where: str) -> str:
+    if not isinstance(name, str):
+        raise ConfigError(f"study: {where} = {name!r}: must be the name of a registered law")
+    if name not in LAWS:
+        hint = ""
+        if name in SCENARIOS:
+            hint = f" ({name!r} is a scenario; its law is {SCENARIOS[name].law!r})"
+        raise ConfigError(
+            f"study: {where} = {name!r}: unknown law{hint}; registered: {', '.join(LAWS)}"
+        )
+    return name
+
+
+def _number(value: Any, what: str) -> float | int:
+    if not _is_number(value):
+        raise ConfigError(f"study: {what} = {_show(value)}: must be a number")
+    return value.item() if isinstance(value, np.generic) else value
+
+
+def _scalar(value: Any, what: str) -> float | int | str:
+    """A config value: a number, or a word (keys with a fixed set of words, checked later)."""
+    if isinstance(value, str):
+        return value
+    if not _is_number(value):
+        raise ConfigError(f"study: {what} = {_show(value)}: must be a number (or a word)")
+    return value.item() if isinstance(value, np.generic) else value
+
+
+def _values(value: Any, what: str) -> list:
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    if not isinstance(value, list | tuple):
+        raise ConfigError(f"study: {what} = {_show(value)}: must be a list of values")
+    if len(value) == 0:
+        raise ConfigError(f"study: {what} = []: must be a non-empty list of values")
+    return list(value)
+
+
+def _distinct(values: list, what: str) -> None:
+    seen = set()
+    for v in values:
+        if v in seen:
+            raise ConfigError(f"study: {what}: value {_show(v)} given twice (values must differ)")
+        seen.add(v)
+
+
+def _whole(value: Any, what: str, low: int) -> int:
+    if isinstance(value, float) and value.is_integer():
+        value = int(value)
+    if not isinstance(value, numbers.Integral) or isinstance(value, bool | np.bool_):
+        raise ConfigError(f"study: {what} = {_show(value)}: must be a whole number >= {low}")
+    if value < low:
+        raise ConfigError(f"study: {what} = {_show(value)}: must be a whole number >= {low}")
+    return int(value)
+
+
+def _distribution(key: str, spec: Any) -> tuple[str, tuple]:
+    what = f"[random] {key!r}"
+    if not isinstance(spec, Mapping) or len(spec) != 1:
+        raise ConfigError(
+            f"study: {what} = {_show(spec)}: must be one distribution, e.g. "
+            "{ uniform = [lo, hi] } (allowed: " + ", ".join(_DISTRIBUTIONS) + ")"
+        )
+    (kind, args), = spec.items()  # fmt: skip
+    if kind not in _DISTRIBUTIONS:
+        raise ConfigError(
+            f"study: {what}: unknown distribution {kind!r} (allowed: {', '.join(_DISTRIBUTIONS)})"
+        )
+    what = f"{what} {kind}"
+    args = _values(args, what)
+    if kind == "choice":
+        if key == _LAW:
+            args = [_check_law(a, f"[random] law choice[{i}]") for i, a in enumerate(args)]
+        else:
+            args = [_scalar(a, f"{what}[{i}]") for i, a in enumerate(args)]
+        _distinct(args, what)
+        return kind, tuple(args)
+    if key == _LAW:
+        raise ConfigError(f"study: [random] law = {{{kind} = ...}}: the law takes choice = [...]")
+    if len(args) != 2:
+        raise ConfigError(f"study: {what} = {_show(args)}: must be 2 numbers")
+    a, b = (float(_number(v, f"{what}[{i}]")) for i, v in enumerate(args))
+    if not (math.isfinite(a) and math.isfinite(b)):
+        raise ConfigError(f"study: {what} = {_show(args)}: must be finite numbers")
+    if kind == "normal":
+        if b <= 0:
+            raise ConfigError(f"study: {what} = {_show(args)}: needs std > 0 ([mean, std])")
+    elif a >= b:
+        raise ConfigError(f"study: {what} = {_show(args)}: needs lo < hi ([lo, hi])")
+    elif kind == "loguniform" and a <= 0:
+        raise ConfigError(f"study: {what} = {_show(args)}: needs 0 < lo < hi ([lo, hi])")
+    return kind, (a, b)
+
+
+def load_study(study: str | os.PathLike | Mapping[str, Any]) -> Study:
+    """Read and validate a study: a TOML file's path or a dict of the same structure.
+
+    Raises
+    ------
+    ConfigError
+        One line naming the key and the rule: an unknown top-level key, table or key, an
+        empty or wrongly typed value, a bad range, an unknown distribution, scenario or
+        law, both ``[grid]`` and ``[random]``, ``n <= 0``, a missing ``scenario``.
+    """
+    if isinstance(study, str | os.PathLike):
+        raw = _read_toml(Path(study))
+    elif isinstance(study, Mapping):
+        raw = dict(study)
+    else:
+        raise ConfigError(f"study = {study!r}: must be a TOML file's path or a dict")
+    for key in raw:
+        if key not in _TOP_KEYS:
+            raise ConfigError(f"study: unknown key {key!r} (allowed: {', '.join(_TOP_KEYS)})")
+    for key in ("set", "grid", "random", "output"):
+        if key in raw and not isinstance(raw[key], Mapping):
+            raise ConfigError(f"study: [{key}] must be a table, got {_show(raw[key])}")
+    if "scenario" not in raw:
+        raise ConfigError("study: missing key 'scenario' (a scenario name: tora scenarios)")
+    name = raw["scenario"]
+    if not isinstance(name, str) or name not in SCENARIOS:
+        raise ConfigError(
+            f"study: scenario = {_show(name)}: unknown scenario; known: {', '.join(SCENARIOS)}"
+        )
+    title = raw.get("title", "")
+    for key in ("title", "description"):
+        if not isinstance(raw.get(key, ""), str):
+            raise ConfigError(f"study: {key} = {_show(raw[key])}: must be a string")
+    if "grid" in raw and "random" in raw:
+        raise ConfigError("study: has both [grid] and [random]: a study is one design, not two")
+
+    law, laws = None, ()
+    if "law" in raw:
+        if isinstance(raw["law"], list | tuple):
+            laws = tuple(_values(raw["law"], "law"))
+            laws = tuple(_check_law(v, f"law[{i}]") for i, v in enumerate(laws))
+            _distinct(list(laws), "law")
+        else:
+            law = _check_law(raw["law"], "law")
+
+    sets = _flatten(raw.get("set", {}), "set", leaf_dicts=False)
+    for key, value in sets.items():
+        if key == _LAW:
+            raise ConfigError("study: [set] 'law': set the law with the top-level key law")
+        _check_key(key, "set")
+        sets[key] = _scalar(value, f"[set] {key!r}")
+
+    grid: list[tuple[str, tuple]] = []
+    for key, value in _flatten(raw.get("grid", {}), "grid", leaf_dicts=False).items():
+        what = f"[grid] {key!r}"
+        vals = _values(value, what)
+        if key == _LAW:
+            if laws or law is not None:
+                raise ConfigError("study: [grid] law: the top-level key law is given too")
+            vals = [_check_law(v, f"[grid] law[{i}]") for i, v in enumerate(vals)]
+        else:
+            _check_key(key, "grid")
+            vals = [_scalar(v, f"{what}[{i}]") for i, v in enumerate(vals)]
+        _distinct(vals, what)
+        grid.append((key, tuple(vals)))
+
+    n, seed, draws = 0, 0, []
+    if "random" in raw:
+        rnd = dict(_flatten(raw["random"], "random", leaf_dicts=True))
+        if "n" not in rnd:
+            raise ConfigError("study: [random] n: missing (the number of draws, e.g. n = 1000)")
+        n = _whole(rnd.pop("n"), "[random] n", 1)
+        seed = _whole(rnd.pop("seed", 0), "[random] seed", 0)
+        if not rnd:
+            raise ConfigError("study: [random]: give at least one key to draw")
+        for key, spec in rnd.items():
+            if key == _LAW:
+                if laws or law is not None:
+                    raise ConfigError("study: [random] law: the top-level key law is given too")
+            else:
+                _check_key(key, "random")
+            kind, args = _distribution(key, spec)
+            draws.append((key, kind, args))
+
+    for key, _ in grid:
+        if key in sets:
+            raise ConfigError(f"study: {key!r} is in both [set] and [grid]")
+    for key, _, _ in draws:
+        if key in sets:
+            raise ConfigError(f"study: {key!r} is in both [set] and [random]")
+
+    out = dict(raw.get("output", {}))
+    for key in out:
+        if key not in ("keep", "decimate"):
+            raise ConfigError(f"study: [output] unknown key {key!r} (allowed: keep, decimate)")
+    keep: tuple[str, ...] = ()
+    if "keep" in out:
+        keep = tuple(_values(out["keep"], "[output] keep"))
+        for i, s in enumerate(keep):
+            if not isinstance(s, str) or not s:
+                raise ConfigError(f"study: [output] keep[{i}] = {_show(s)}: must be a signal name")
+        _distinct(list(keep), "[output] keep")
+    decimate = _whole(out.get("decimate", 1), "[output] decimate", 1)
+    if "decimate" in out and not keep:
+        raise ConfigError("study: [output] decimate: needs keep = [signal names]")
+    return Study(
+        scenario=name, law=law, laws=laws, sets=sets, grid=tuple(grid), n=n, seed=seed,
+        draws=tuple(draws), keep=keep, decimate=decimate, title=title, raw=raw,
+    )  # fmt: skip
+
+
+# --- the points ----------------------------------------------------------------------------
+@dataclass(frozen=True)
+class _Dim:
+    name: str
+    coords: dict[str, np.ndarray]  # coordinate name -> values along the dimension
+
+    @property
+    def size(self) -> int:
+        return len(next(iter(self.coords.values())))
+
+
+def _coord(key: str, values: Sequence) -> np.ndarray:
+    if key == _LAW or any(isinstance(v, str) for v in values):
+        return np.array(list(values), dtype=object)
+    return np.asarray(values, dtype=float)
+
+
+def _dims(study: Study) -> list[_Dim]:
+    """The dataset's dimensions with their coordinates, in order."""
+    dims = []
+    if study.laws:
+        dims.append(_Dim(_LAW, {_LAW: _coord(_LAW, study.laws)}))
+    for key, values in study.grid:
+        dims.append(_Dim(key, {key: _coord(key, values)}))
+    if study.n:
+        rng = np.random.default_rng(study.seed)
+        coords = {_RUN: np.arange(study.n, dtype=np.int32)}
+        for key, kind, args in study.draws:
+            if kind == "uniform":
+                v = rng.uniform(args[0], args[1], study.n)
+            elif kind == "normal":
+                v = rng.normal(args[0], args[1], study.n)
+            elif kind == "loguniform":
+                v = np.exp(rng.uniform(math.log(args[0]), math.log(args[1]), study.n))
+                v = np.clip(v, args[0], np.nextafter(args[1], -math.inf))
+            else:
+                v = _coord(key, args)[rng.integers(0, len(args), study.n)]
+            coords[key] = v
+        dims.append(_Dim(_RUN, coords))
+    return dims
+
+
+def _tables(values: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
+    tables: dict[str, dict[str, Any]] = {}
+    for key, value in values.items():
+        table, _, name = key.partition(".")
+        tables.setdefault(table, {})[name] = value
+    return tables
+
+
+def _base_config(study: Study) -> Config:
+    """The scenario's config with the study's ``[set]``: what every point starts from."""
+    sc = scenario(study.scenario)
+    if getattr(sc, "structure", "tora") != "tora":  # runs that need more than X0, P, L
+        raise ConfigError(
+            f"study: scenario = {sc.name!r}: runs on the structure {sc.structure!r}; "
+            "sweeps support the TORA alone for now"
+        )
+    base = sc.config(None)
+    try:
+        return base.replace(**_tables(study.sets)) if study.sets else base
+    except ConfigError as exc:
+        raise ConfigError(f"study: [set]: {_one_line(exc)}") from None
+
+
+# [sim] values that travel with each trajectory: u_max and state_bound in its parameter
+# vector (tora.bridge.pack), boundary_layer and singular_tol in the law's; they may differ
+# inside a batch. Every other [sim] value (step, horizon, output and control intervals,
+# method, limits) is read by the kernel from the batch's Sim and splits the batches.
+_PER_TRAJECTORY_SIM = ("u_max", "state_bound", "boundary_layer", "singular_tol")
+
+
+def _sim_key(sim: Sim) -> tuple:
+    """What a batch shares: the [sim] values the kernel reads from ``sim`` itself."""
+    return tuple(
+        (f.name, getattr(sim, f.name)) for f in fields(sim) if f.name not in _PER_TRAJECTORY_SIM
+    )
+
+
+def _metric_keys(law: Law) -> list[str]:
+    """The numeric metrics of a run of ``law``, in the order of :func:`tora.metrics.metrics`."""
+    t = np.array([0.0, 1.0])
+    fake = Result(t, {name: np.zeros(2) for name in logged_signals(law)}, {"scenario": "-"})
+    with np.errstate(all="ignore"):
+        m = metrics(fake)
+    return [
+        k for k, v in m.items()
+        if k != "diverged" and (v is None or _is_number(v))
+    ]  # fmt: skip
+
+
+def _design_errors() -> tuple[type[BaseException], ...]:
+    return (np.linalg.LinAlgError, ArithmeticError, ValueError)
+
+
+@dataclass
+class _Group:
+    """Points that run in one batch: same law, batch-wide [sim] and noise flag."""
+
+    law: str
+    sim: Sim
+    keys: list[str]
+    index: list[int] = field(default_factory=list)
+    X0: list[np.ndarray] = field(default_factory=list)
+    P: list[np.ndarray] = field(default_factory=list)
+    L: list[np.ndarray] = field(default_factory=list)
+
+
+def _resolve_points(study: Study, dims: list[_Dim], base: Config, bar) -> dict[tuple, _Group]:
+    """Every point's config, validated and resolved into kernel arrays, grouped by batch."""
+    shape = tuple(d.size for d in dims)
+    n = math.prod(shape)
+    default_law = study.law or scenario(study.scenario).law
+    groups: dict[tuple, _Group] = {}
+    checked: set[tuple] = set()
+    for i, idx in enumerate(itertools.product(*(range(s) for s in shape))):
+        values: dict[str, Any] = {}
+        for d, j in zip(dims, idx, strict=True):
+            for c, arr in d.coords.items():
+                if c != _RUN:
+                    values[c] = arr[j]
+        swept = values.get(_LAW)
+        law = get_law(values.pop(_LAW, default_law))
+        where = functools.partial(_where, i, swept, values)  # the point, for a message
+        try:
+            cfg = base.replace(**_tables(values)) if values else base
+            with np.errstate(all="ignore"):
+                p, p_law, x0 = _resolve(cfg, law, None)
+        except ConfigError as exc:
+            raise ConfigError(f"study: {where()}: {_one_line(exc)}") from None
+        except _design_errors() as exc:
+            raise ConfigError(
+                f"study: {where()}: design failed for this config (law {law.name!r}): "
+                f"{type(exc).__name__}: {_one_line(exc)}"
+            ) from None
+        key = (law.name, p_law.size, x0.size, _sim_key(cfg.sim), cfg.noise.enabled)
+        group = groups.get(key)
+        if group is None:
+            group = groups[key] = _Group(law.name, cfg.sim, _metric_keys(law))
+        if key not in checked:  # one run alone must fit the [sim] limits
+            try:
+                check_budget(cfg.sim, 1, *_sizes(law, x0.size))
+            except ConfigError as exc:
+                raise ConfigError(f"study: {where()}: {_one_line(exc)}") from None
+            checked.add(key)
+        group.index.append(i)
+        group.X0.append(x0)
+        group.P.append(p)
+        group.L.append(p_law)
+        if bar is not None and (i % 64 == 63 or i == n - 1):
+            bar.update(i + 1 - bar.n)
+    return groups
+
+
+def _where(i: int, law: str | None, values: Mapping[str, Any]) -> str:
+    what = [f"law = {law!r}"] if law else []
+    what += [f"{k} = {_show(v)}" for k, v in values.items()]
+    return f"point {i} ({', '.join(what)})" if what else "the point"
+
+
+def _sizes(law: Law, n_state: int) -> tuple[int, int]:
+    """``(n_state, n_signal)`` of a run of ``law`` (:class:`tora.kernel.Kernel`), without
+    compiling it."""
+    return n_state, N_CORE_SIGNAL + len(law.signals)
+
+
+def _chunk_size(group: _Group, threads: int) -> int:
+    law, sim = get_law(group.law), group.sim
+    n_state, n_signal = _sizes(law, group.X0[0].size)
+    per_traj = 8.0 * (sim.n_steps // sim.decimation + 1) * (n_state + n_signal)
+    by_memory = min(_CHUNK_BYTES, sim.max_output_bytes) / per_traj
+    by_steps = sim.max_steps / max(1, sim.n_steps)
+    first = min(sim.n_steps + 1, _KERNEL_FIRST_STEPS) * _STEP_SECONDS.get(law.form, 1e-6)
+    by_latency = _CHUNK_SECONDS * threads / first
+    return max(1, int(min(by_memory, by_steps, by_latency, _MAX_CHUNK)))
+
+
+def _time_grid(sim: Sim, decimate: int) -> np.ndarray:
+    n_out = sim.n_steps // sim.decimation + 1
+    return (np.arange(n_out) * sim.decimation * float(sim.dt))[::decimate]
+
+
+# --- one chunk: what a worker runs ---------------------------------------------------------
+def run_chunk(
+    law: str,
+    sim: Sim,
+    X0: np.ndarray,
+    P: np.ndarray,
+    L: np.ndarray,
+    keys: Sequence[str],
+    keep: Sequence[str] = (),
+    decimate: int = 1,
+    threads: int | None = 1,
+    scenario: str = "",
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
+    """Run one batch of points and reduce it to metrics (a Dask task, or a local chunk).
+
+    Returns ``(values, diverged, diverged_at, kept)``: ``values[m, j]`` is metric
+    ``keys[j]`` of trajectory ``m`` (NaN for ``None`` and for a run that stopped),
+    ``diverged`` (bool), ``diverged_at`` (s, NaN when it did not), ``kept[m, i, :]`` the
+    signal ``keep[i]`` every ``decimate``-th output sample (NaN after a stop), or None.
+    """
+    lw = get_law(law)
+    out = simulate_batch(lw, X0, P, L, sim, threads=threads, progress=False)
+    names = logged_signals(lw)
+    meta = {"scenario": scenario, "law": lw.name}
+    n = out.X.shape[0]
+    values = np.full((n, len(keys)), np.nan)
+    diverged = np.zeros(n, dtype=bool)
+    diverged_at = np.full(n, np.nan)
+    kept = None
+    if keep:
+        n_t = len(range(0, out.t.size, decimate))
+        kept = np.full((n, len(keep), n_t), np.nan)
+    with np.errstate(all="ignore"):
+        for m in range(n):
+            try:
+                res = decode(out, m, names, meta)
+            except SimulationError as exc:
+                d = diverged_metrics(exc)
+                diverged[m], diverged_at[m] = True, float(d["diverged_at"])
+                res = exc.result
+            else:
+                mt = metrics(res)
+                values[m] = [np.nan if mt.get(k) is None else float(mt[k]) for k in keys]
+            for i, s in enumerate(keep):
+                sig = res[s][::decimate]
+                kept[m, i, : sig.size] = sig  # type: ignore[index]
+    return values, diverged, diverged_at, kept
+
+
+# --- the engines ---------------------------------------------------------------------------
+@dataclass(frozen=True)
+class _Chunk:
+    group: _Group
+    start: int
+    stop: int
+
+    def args(self, keep: tuple[str, ...], decimate: int, threads: int, name: str) -> tuple:
+        g, sl = self.group, slice(self.start, self.stop)
+        return (g.law, g.sim, np.array(g.X0[sl]), np.array(g.P[sl]), np.array(g.L[sl]),
+                g.keys, keep, decimate, threads, name)  # fmt: skip
+
+
+def _chunks(groups: Mapping[tuple, _Group], size_of) -> list[_Chunk]:
+    out = []
+    for g in groups.values():
+        size = size_of(g)
+        out += [_Chunk(g, a, min(a + size, len(g.index))) for a in range(0, len(g.index), size)]
+    return out
+
+
+def _connect(scheduler: Any):
+    """A ``distributed.Client`` for an address (ours to close) or the client given."""
+    if not isinstance(scheduler, str):
+        return scheduler, False
+    try:
+        from distributed import Client
+    except ImportError:
+        raise ConfigError(
+            f"sweep: scheduler {scheduler!r} needs Dask's distributed package "
+            "(pip install 'tora[cluster]')"
+        ) from None
+    try:
+        client = Client(scheduler, timeout=CONNECT_TIMEOUT, set_as_default=False)
+    except Exception as exc:  # OSError, TimeoutError, ValueError (a malformed address), ...
+        raise ConfigError(
+            f"sweep: cannot reach the Dask scheduler {scheduler!r} within "
+            f"{CONNECT_TIMEOUT:g} s ({type(exc).__name__}: {_one_line(exc)})"
+        ) from None
+    try:
+        client.wait_for_workers(1, timeout=CONNECT_TIMEOUT)
+    except Exception:
+        client.close()
+        raise ConfigError(
+            f"sweep: the Dask scheduler {scheduler!r} has no worker "
+            f"(none joined within {CONNECT_TIMEOUT:g} s)"
+        ) from None
+    return client, True
+
+
+def _scheduler_name(client: Any) -> str:
+    try:
+        return str(client.scheduler.address)
+    except AttributeError:  # pragma: no cover
+        return repr(client)
+
+
+def _progress(total: int, enabled: bool | None):
+    if enabled is False or (enabled is None and not sys.stderr.isatty()):
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=total, unit="pt", desc="resolve", leave=False, file=sys.stderr)
+
+
+def sweep(
+    study: str | os.PathLike | Mapping[str, Any],
+    *,
+    scheduler: Any = None,
+    progress: bool | None = None,
+    threads: int | None = None,
+):
+    """Run a study and return its results as an :class:`xarray.Dataset`.
+
+    Parameters
+    ----------
+    study : path or dict
+        A study TOML file, or a dict of the same structure (module docstring).
+    scheduler : str or distributed.Client, optional
+        ``"tcp://HOST:PORT"`` of a Dask scheduler (or a client): chunks of points run as
+        tasks on its workers, which must have tora (and any user law) installed. Default:
+        ``$TORA_SCHEDULER``; ``None``/``"local"``/empty: the local threads.
+    progress : bool, optional
+        A progress bar over the points (default: on a terminal).
+    threads : int, optional
+        Local threads (default: all cores); on Dask, threads per task (default 1).
+
+    Returns
+    -------
+    xarray.Dataset
+        One dimension per grid key (named by the dotted key, its values as the
+        coordinate; a random design has the dimension ``run`` with the drawn values as
+        coordinates on it; a list of laws the dimension ``law``); one float variable per
+        numeric metric of ``tora metrics`` (NaN for ``None`` and for a point that
+        stopped), ``diverged`` (bool) and ``diverged_at`` (s, NaN when not); the kept
+        signals along ``time``; attributes: the provenance, ``config_hash`` of the base
+        config (scenario and ``[set]``), ``study_hash``, ``study`` (JSON), ``engine``.
+
+    Raises
+    ------
+    ConfigError
+        A bad study (one line naming the key and the rule), a point whose config breaks
+        a rule, an unreachable scheduler. Nothing runs.
+    KeyboardInterrupt
+        Ctrl-C: the sweep stops within about a second (Dask tasks are cancelled).
+    """
+    import xarray as xr
+
+    st = load_study(study)
+    base = _base_config(st)
+    dims = _dims(st)
+    shape = tuple(d.size for d in dims)
+    n = math.prod(shape)
+    laws = [get_law(v) for v in _laws_of(st, dims)]
+    for law in laws:
+        available = (*logged_signals(law), "theta")
+        for s in st.keep:
+            if s not in available:
+                raise ConfigError(
+                    f"study: [output] keep: unknown signal {s!r} for law {law.name!r}; "
+                    f"available: {', '.join(available)}"
+                )
+    if scheduler is None:
+        scheduler = os.environ.get(SWEEP_ENV) or None
+    if isinstance(scheduler, str) and scheduler.strip().lower() in ("", "local"):
+        scheduler = None
+
+    bar = _progress(n, progress)
+    client, owned = None, False
+    try:
+        groups = _resolve_points(st, dims, base, bar)
+        keys: list[str] = []
+        for g in groups.values():
+            keys += [k for k in g.keys if k not in keys]
+        t_keep = None
+        if st.keep:
+            grids = [_time_grid(g.sim, st.decimate) for g in groups.values()]
+            if any(not np.array_equal(grids[0], t) for t in grids[1:]):
+                raise ConfigError(
+                    "study: [output] keep: the points differ in [sim] t_final, dt or dt_out; "
+                    "kept trajectories need one time grid"
+                )
+            t_keep = grids[0]
+            nbytes = 8.0 * n * len(st.keep) * t_keep.size
+            if nbytes > base.sim.max_output_bytes:
+                raise ConfigError(
+                    f"study: [output] keep: {nbytes / 1e9:.3g} GB of trajectories, over [sim] "
+                    f"max_output_bytes = {base.sim.max_output_bytes:g}: raise decimate"
+                )
+        if bar is not None:
+            bar.reset(total=n)
+            bar.set_description("sweep")
+
+        values = np.full((n, len(keys)), np.nan)
+        diverged = np.zeros(n, dtype=bool)
+        diverged_at = np.full(n, np.nan)
+        kept = np.full((n, len(st.keep), t_keep.size), np.nan) if t_keep is not None else None
+
+        def collect(chunk: _Chunk, result: tuple) -> None:
+            vals, div, div_at, kp = result
+            idx = np.asarray(chunk.group.index[chunk.start : chunk.stop])
+            cols = [keys.index(k) for k in chunk.group.keys]
+            values[np.ix_(idx, cols)] = vals
+            diverged[idx] = div
+            diverged_at[idx] = div_at
+            if kept is not None:
+                kept[idx] = kp
+            if bar is not None:
+                bar.update(idx.size)
+
+        if scheduler is None:
+            n_threads = max(1, threads or os.cpu_count() or 1)
+            engine = {"engine": "local", "threads": n_threads}
+            for c in _chunks(groups, lambda g: _chunk_size(g, n_threads)):
+                collect(c, run_chunk(*c.args(st.keep, st.decimate, n_threads, st.scenario)))
+        else:
+            client, owned = _connect(scheduler)
+            engine = _run_dask(client, groups, st, threads or 1, collect)
+    finally:
+        if bar is not None:
+            bar.close()
+        if owned:
+            client.close()
+
+    attrs = _attrs(st, base, n, int(diverged.sum()), engine, laws)
+    coords: dict[str, Any] = {}
+    names = tuple(d.name for d in dims)
+    for d in dims:
+        for c, v in d.coords.items():
+            coords[c] = (d.name, v)
+    data: dict[str, Any] = {k: (names, values[:, j].reshape(shape)) for j, k in enumerate(keys)}
+    data["diverged"] = (names, diverged.reshape(shape), {"long_name": "the run stopped early"})
+    data["diverged_at"] = (names, diverged_at.reshape(shape), {"units": "s"})
+    if kept is not None:
+        coords[_TIME] = (_TIME, t_keep, {"units": "s"})
+        for i, s in enumerate(st.keep):
+            data[s] = ((*names, _TIME), kept[:, i].reshape((*shape, t_keep.size)))
+    return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def _laws_of(study: Study, dims: list[_Dim]) -> list[str]:
+    out: list[str] = []
+    for d in dims:
+        if _LAW in d.coords:
+            out += [v for v in dict.fromkeys(d.coords[_LAW].tolist()) if v not in out]
+    return out or [study.law or scenario(study.scenario).law]
+
+
+def _run_dask(client, groups, st: Study, threads: int, collect) -> dict[str, Any]:
+    from distributed import as_completed
+
+    n_workers = sum(client.nthreads().values()) or 1
+    total = sum(len(g.index) for g in groups.values())
+
+    def size_of(g: _Group) -> int:  # a few tasks per worker thread, for balance
+        cap = _chunk_size(g, threads)
+        return max(1, min(cap, math.ceil(total / (4 * n_workers))))
+
+    futures = {}
+    try:
+        for c in _chunks(groups, size_of):
+            args = c.args(st.keep, st.decimate, threads, st.scenario)
+            futures[client.submit(run_chunk, *args, pure=False)] = c
+        for fut in as_completed(list(futures), loop=client.loop):
+            try:
+                result = fut.result()
+            except ConfigError as exc:
+                raise ConfigError(f"sweep: on a Dask worker: {_one_line(exc)}") from None
+            collect(futures.pop(fut), result)
+            fut.release()
+    finally:
+        if futures:
+            client.cancel(list(futures))
+    return {"engine": "dask", "scheduler": _scheduler_name(client), "threads": threads}
+
+
+# --- attributes and files ------------------------------------------------------------------
+def _nc_attr(value: Any) -> Any:
+    """An attribute value netCDF3 can store: a string, an int32, a float (or arrays)."""
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, bool):
+        return int(value)
+    if value is None:
+        return ""
+    if isinstance(value, str | float):
+        return value
+    if isinstance(value, numbers.Integral):
+        return int(value) if -(2**31) <= value < 2**31 else str(value)
+    if isinstance(value, np.ndarray) and value.ndim == 1 and value.dtype.kind in "fi":
+        return value
+    return json.dumps(value, sort_keys=True, default=_json_default)
+
+
+def _nc_attrs(attrs: Mapping[str, Any]) -> dict[str, Any]:
+    return {str(k): _nc_attr(v) for k, v in attrs.items()}
+
+
+def _version(name: str) -> str | None:
+    from importlib import metadata
+
+    try:
+        return metadata.version(name)
+    except metadata.PackageNotFoundError:
+        return None
+
+
+def _attrs(st: Study, base: Config, n: int, n_div: int, engine: dict, laws: list[Law]):
+    prov = provenance(base)
+    prov["xarray"] = _version("xarray")
+    if engine["engine"] == "dask":
+        prov["distributed"] = _version("distributed")
+    attrs: dict[str, Any] = {}
+    if st.title:
+        attrs["title"] = st.title
+    attrs.update(
+        scenario=st.scenario,
+        laws=",".join(law.name for law in laws),
+        design=st.design,
+        n_points=n,
+        n_diverged=n_div,
+    )
+    if st.n:
+        attrs["seed"] = st.seed
+    attrs.update(config_hash=base.hash(), study_hash=st.hash(), study=_canonical(st.raw))
+    attrs.update(engine)
+    # flat: the commit, the dirty flag and the versions; all of it in "provenance" (JSON)
+    attrs.update({k: v for k, v in prov.items() if k not in attrs and k not in ("dt", "t_final")})
+    attrs["provenance"] = json.dumps(prov, sort_keys=True, default=_json_default)
+    return _nc_attrs(attrs)
+
+
+def to_netcdf(ds, path: str | os.PathLike) -> None:
+    """Write ``ds`` as netCDF3 (``engine="scipy"``: no HDF5 needed), in place.
+
+    Booleans are stored as int8 (xarray marks them and reads them back as bool);
+    attributes netCDF3 cannot hold (nested dicts, lists, ``None``, booleans) become JSON
+    strings, ``""`` and ``0``/``1``.
+    """
+    out = ds.copy(deep=False)
+    out.attrs = _nc_attrs(ds.attrs)
+    for name in out.variables:
+        out[name].attrs = _nc_attrs(out[name].attrs)
+    out.to_netcdf(path, engine="scipy", format="NETCDF3_64BIT")
+
+
+def save(ds, path: str | os.PathLike) -> Path:
+    """Write ``ds`` atomically (:func:`to_netcdf`): nothing is left on error or Ctrl-C."""
+    return write_atomic(path, lambda tmp: to_netcdf(ds, tmp))
+
+
+def load(path: str | os.PathLike):
+    """Read a sweep file written by :func:`save` into memory (the file is closed)."""
+    import xarray as xr
+
+    with xr.open_dataset(path, engine="scipy") as ds:
+        return ds.load()
