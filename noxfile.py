@@ -57,7 +57,7 @@ def bench(session: nox.Session) -> None:
 
     Not part of the default run; about 10 minutes on 2 cores. ``-- --quick`` for a smoke run.
     """
-    session.install("-e", ".")
+    session.install("-e", ".[cluster]")  # the sweep rows run a Dask LocalCluster
     session.run("python", "benchmarks/bench.py", *session.posargs)
 
 

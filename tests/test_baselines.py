@@ -73,6 +73,9 @@ def test_p9_verdicts_are_measured(paper):
     verdicts = p9_verdicts(paper)
     assert [v["claim"] for v in verdicts] == ["P9.1", "P9.2", "P9.3"]
     for v in verdicts:
-        assert v["verdict"] in ("reproduced", "partly reproduced", "not reproduced")
         assert v["reason"] and v["measured"]
+    # the measured verdicts, pinned (claims.toml pins them too, with their values)
+    assert [v["verdict"] for v in verdicts] == [
+        "reproduced", "reproduced", "partly reproduced",
+    ]  # fmt: skip
     json.dumps(verdicts, allow_nan=False)

@@ -44,9 +44,18 @@ def test_bad_config_fails_and_writes_nothing(tmp_path, capsys, text, needle):
 
 
 def test_simulate_writes_npz(tmp_path):
+    """The file holds the run: the same signals, bit for bit, and its metadata."""
+    import numpy as np
+
+    import tora
+
     out = tmp_path / "run.npz"
     assert main(["simulate", "open-loop-disturbed", "--out", str(out)]) == 0
-    assert out.exists()
+    back = tora.Result.load(out)
+    ref = tora.run_scenario("open-loop-disturbed")
+    assert back.names == ref.names and back.meta["scenario"] == "open-loop-disturbed"
+    for name in ref.names:
+        np.testing.assert_array_equal(back[name], ref[name])
 
 
 def test_module_entry_point_and_console_script():

@@ -72,9 +72,26 @@ def test_nonfinite_state_is_caught():
 
 
 def test_compiled_cache_is_on_disk():
-    from tora.jit import CACHE_DIR
+    """A kernel this test compiles (a law of its own) is written to the cache folder."""
+    import numba
 
-    assert any(CACHE_DIR.rglob("*.nbi")), f"no numba cache index under {CACHE_DIR}"
+    from tora.jit import CACHE_DIR
+    from tora.kernel import kernel
+
+    @numba.njit
+    def cache_probe(t, y, p):
+        return 0.0
+
+    tora.register_law("test-cache-probe", cache_probe, replace=True)
+    try:
+        before = set(CACHE_DIR.rglob("*.nbi"))
+        k = kernel("test-cache-probe")
+        tora.run_scenario("open-loop", law="test-cache-probe", t_final=0.01)
+        after = set(CACHE_DIR.rglob("*.nbi"))
+        assert sum(k.batch.stats.cache_misses.values()) + sum(k.batch.stats.cache_hits.values())
+        assert after - before or any(k.batch.stats.cache_hits.values()), CACHE_DIR
+    finally:
+        tora.unregister_law("test-cache-probe")
 
 
 def test_cache_key_covers_every_module_with_compiled_code():

@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from . import fmt
 from .compare import p9_verdicts
 from .metrics import residual, settling_time
 from .params import Config
@@ -78,19 +79,7 @@ def signal(res: Result, name: str) -> np.ndarray:
 
 def format_value(value: Any, sep: str = "; ") -> str:
     """A measured or paper value as short text (report tables): 4 significant digits."""
-    if value is None:
-        return "—"
-    if isinstance(value, float):
-        return f"{value:.4g}"
-    if isinstance(value, dict):
-        return sep.join(f"{k} = {format_value(v, sep)}" for k, v in value.items())
-    if isinstance(value, list | tuple):
-        return sep.join(format_value(v, sep) for v in value)
-    return str(value)
-
-
-def _fmt(v: float | None, unit: str = "") -> str:
-    return "never" if v is None else f"{v:.3g}{unit}"
+    return fmt.measured(value, sep)
 
 
 def settles_within(claim: dict, runs: Runs):
@@ -99,7 +88,7 @@ def settles_within(claim: dict, runs: Runs):
     limit = claim["paper_value"] + claim["tolerance"]
     times = {s: settling_time(res.t, signal(res, s)) for s in claim["signals"]}
     ok = [t is not None and t <= limit for t in times.values()]
-    text = ", ".join(f"{s} settles at {_fmt(t, ' s')}" for s, t in times.items())
+    text = ", ".join(f"{s} settles at {fmt.seconds(t, none='never')}" for s, t in times.items())
     verdict = verdict_of(sum(ok), len(ok))
     return times, verdict, f"{text} (limit {claim['paper_value']} s + {claim['tolerance']} s)"
 
@@ -158,7 +147,7 @@ def same_convergence(claim: dict, runs: Runs):
         <= claim["tolerance"]
         for s in claim["signals"]
     )
-    text = ", ".join(f"{k} settles at {_fmt(v, ' s')}" for k, v in measured.items())
+    text = ", ".join(f"{k} settles at {fmt.seconds(v, none='never')}" for k, v in measured.items())
     # "same" implies "converged": both, converged only, or neither
     return measured, verdict_of(int(converged) + int(same), 2), text
 

@@ -28,6 +28,7 @@ from typing import Any
 
 import numpy as np
 
+from . import fmt
 from .params import ConfigError, apply_sets, describe_config, load_config
 from .result import UNITS, SimulationError, write_atomic
 from .scenarios import SCENARIOS, run_scenario, scenario
@@ -137,22 +138,12 @@ def _dumps(obj: Any) -> str:
 
 # --- human numbers -------------------------------------------------------------------------
 def _num(v: float) -> str:
-    """Three significant digits in [0.01, 1000), else two in ``1.2e-3`` style."""
-    v = float(v)
-    if not math.isfinite(v):
-        return repr(v)
-    if v == 0:
-        return "0"
-    if 1e-2 <= abs(v) < 1e3 and "e" not in (text := f"{v:.3g}"):
-        return text
-    mant, exp = f"{v:.1e}".split("e")
-    return f"{mant.removesuffix('.0')}e{int(exp)}"
+    """Three significant digits in [0.01, 1000), else two in ``1.2e-3`` style (:mod:`tora.fmt`)."""
+    return fmt.number(v)
 
 
 def _with_unit(v: float | None, unit: str, none: str = "not settled") -> str:
-    if v is None:
-        return none
-    return f"{_num(v)} {unit}".rstrip()
+    return fmt.value(v, unit, none=none)
 
 
 def _metric_unit(key: str) -> str:
@@ -385,7 +376,7 @@ def _cmd_plot(args: argparse.Namespace) -> int:
 
 
 def _g(v: float | None, spec: str, none: str = "not settled") -> str:
-    return none if v is None else format(v, spec)
+    return fmt.value(v, spec=spec, none=none)
 
 
 def _cmd_analyze(args: argparse.Namespace) -> int:
@@ -401,9 +392,7 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
         print(_dumps(a))
         return 0
 
-    def poles(ps: list) -> str:
-        return ", ".join(f"{re:.4g}{im:+.4g}j" for re, im in ps)
-
+    poles = fmt.poles
     pl = a["plant"]
     print(f"open-loop poles (x = 0): {poles(pl['open_loop_poles'])}")
     print(f"controllability rank (torque): {pl['ctrb']['rank']} of 4")
@@ -627,13 +616,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_sweep)
-    for register in _EXTRA_COMMANDS:
-        register(sub)
     return parser
-
-
-# Later modules add subcommands here: each entry takes the subparsers object.
-_EXTRA_COMMANDS: list = []
 
 
 def main(argv: Sequence[str] | None = None) -> int:

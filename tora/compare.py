@@ -10,6 +10,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
+from . import fmt
 from .params import Config
 from .result import SimulationError
 from .runs import Runs
@@ -93,12 +94,6 @@ def comparison_table(
     return rows
 
 
-def _fmt(value: Any, spec: str) -> str:
-    if value is None:
-        return "-"
-    return format(value, spec)
-
-
 def format_table(rows: list[dict[str, Any]]) -> str:
     """Fixed-width text form of :func:`comparison_table` (``-``: not settled / not logged)."""
     width = max(len("scenario"), *(len(r["scenario"]) for r in rows))
@@ -114,7 +109,7 @@ def format_table(rows: list[dict[str, Any]]) -> str:
             cells = [f"diverged at t = {r['diverged_at']:.3f} s: {r['reason']}"]
         else:
             cells = [
-                f"{_fmt(r[k], spec):>{w}}"
+                f"{fmt.value(r[k], spec=spec, none='-'):>{w}}"
                 for (k, (_, _, spec)), w in zip(COLUMNS.items(), cw, strict=True)
             ]
         lines.append("  ".join([f"{r['scenario']:<{width}}", *cells]))
@@ -123,10 +118,6 @@ def format_table(rows: list[dict[str, Any]]) -> str:
         "exc: peak / |initial| - 1; chatter: total variation of u per second"
     )
     return "\n".join(lines)
-
-
-def _ts(value: float | None) -> str:
-    return "never" if value is None else f"{value:.2f} s"
 
 
 def _late(ts: float | None, by: float) -> bool:
@@ -205,7 +196,7 @@ def p9_verdicts(config: Config | None = None, runs: Runs | None = None) -> list[
             "reason": "; ".join(
                 f"{s}: residual {smc[f'residual_{s}']:.3g} with w (band {band[s]:.3g}), "
                 f"{nod[f'residual_{s}']:.3g} without, x{ratio[s]:.3g}; settles "
-                f"{_ts(smc[f'settling_time_{s}'])} with w, {_ts(nod[f'settling_time_{s}'])} "
+                f"{fmt.seconds(smc[f'settling_time_{s}'], spec='.2f', none='never')} with w, {fmt.seconds(nod[f'settling_time_{s}'], spec='.2f', none='never')} "
                 "without"
                 for s in states
             ),
@@ -230,8 +221,8 @@ def p9_verdicts(config: Config | None = None, runs: Runs | None = None) -> list[
                 **{f"ismc_excursion_{s}": ismc[f"excursion_{s}"] for s in states},
             },
             "verdict": verdict_of(int(i_slow) + int(i_over), 2),
-            "reason": f"slow: {i_slow} (settling x1 {_ts(ismc['settling_time_x1'])}, "
-            f"theta {_ts(ismc['settling_time_theta'])}); overshoot: {i_over} "
+            "reason": f"slow: {i_slow} (settling x1 {fmt.seconds(ismc['settling_time_x1'], spec='.2f', none='never')}, "
+            f"theta {fmt.seconds(ismc['settling_time_theta'], spec='.2f', none='never')}); overshoot: {i_over} "
             f"(excursion x1 {ismc['excursion_x1']:.2f}, theta {ismc['excursion_theta']:.2f})",
         }
     )
@@ -265,7 +256,7 @@ def p9_verdicts(config: Config | None = None, runs: Runs | None = None) -> list[
             "reason": f"(i) residuals inside the band: {inside} (x1 {do['residual_x1']:.3g} "
             f"vs band {band['x1']:.3g}, theta {do['residual_theta']:.3g} vs "
             f"{band['theta']:.3g}); (ii) slow: {d_slow}, overshoot: {d_over} (settling x1 "
-            f"{_ts(do['settling_time_x1'])}, excursion theta {do['excursion_theta']:.2f}); "
+            f"{fmt.seconds(do['settling_time_x1'], spec='.2f', none='never')}, excursion theta {do['excursion_theta']:.2f}); "
             f"residual smaller than smc's and ismc's by x{gain['x1']:.3g} (x1), "
             f"x{gain['theta']:.3g} (theta)",
         }
