@@ -469,7 +469,10 @@ _SWEEP_RSS_CODE = """
 import json, resource, sys
 import tora.sweep as sw
 ds = sw.sweep(json.loads(sys.argv[1]), progress=False)
-rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+# VmHWM: this process's own peak (ru_maxrss keeps the forked parent's across exec)
+with open("/proc/self/status") as fh:
+    hwm = [line for line in fh if line.startswith("VmHWM:")]
+rss = float(hwm[0].split()[1]) / 1024 if hwm else resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 print(json.dumps({"maxrss_mb": rss, "points": int(ds.attrs["n_points"])}))
 """
 
