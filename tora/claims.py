@@ -21,7 +21,7 @@ from . import fmt
 from .compare import p9_verdicts
 from .metrics import residual, settling_time
 from .params import Config
-from .result import Result, SimulationError
+from .result import Result, SimulationError, signal
 from .runs import Runs
 from .scenarios import SCENARIOS, run_batch
 from .verdicts import CLAIMS_FILE, NONE_PIN, NOT, credit, load_claims, verdict_of
@@ -65,16 +65,6 @@ def within(a: float | None, b: float | None, tol: dict[str, float]) -> bool:
     if a is None or b is None:
         return a is None and b is None
     return abs(a - b) <= tol.get("atol", 0.0) + tol.get("rtol", 0.0) * abs(b)
-
-
-def signal(res: Result, name: str) -> np.ndarray:
-    """A logged signal, or ``theta`` (= x3), or ``ew_x``/``ew_theta`` (= w - w_hat)."""
-    if name == "theta":
-        return res.x3
-    if name.startswith("ew_"):
-        axis = name[3:]
-        return res[f"w_{axis}"] - res[f"w_hat_{axis}"]
-    return res[name]
 
 
 def format_value(value: Any, sep: str = "; ") -> str:

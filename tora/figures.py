@@ -392,14 +392,10 @@ FIG3_CURVES = {
 
 
 def plotted_signal(res: Result, name: str) -> np.ndarray:
-    """A logged signal of ``res``, or ``theta`` (= ``x3``), or ``ew_x``/``ew_theta``
-    (= ``w - w_hat``, the estimation error)."""
-    if name == "theta":
-        return res.x3
-    if name.startswith("ew_"):
-        axis = name[3:]
-        return res[f"w_{axis}"] - res[f"w_hat_{axis}"]
-    return res[name]
+    """A logged signal of ``res``, ``theta`` or an estimation error (:func:`tora.result.signal`)."""
+    from .result import signal  # result imports numpy only; figures stays light to import
+
+    return signal(res, name)
 
 
 def fig3_data(separate: Result, single: Result) -> dict[str, dict[str, tuple]]:

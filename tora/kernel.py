@@ -301,21 +301,9 @@ def _build(law: Law, structure: Structure = STRUCTURES["tora"]):
         u_c = max(-u_max, min(u_max, u_c))
         u_r = max(-u_max, min(u_max, u_r))
         Y[Y_U] = u_c
+        ddX = mechanics(X, u_c, u_r, w_x, w_th, F, P, dX)
         if has_host:
-            ddX, ddx, ddth = accelerations(
-                X[h0], X[h0 + 1], X[S_X1], X[S_X2], X[S_X3], X[S_X4], u_r, F, P,
-                lock_cart, lock_rotor,
-            )  # fmt: skip
-            if not lock_cart:
-                dX[S_X1], dX[S_X2] = X[S_X2] + w_x, ddx
-                if not lock_rotor:
-                    dX[S_X3], dX[S_X4] = X[S_X4] + w_th, ddth
-            dX[h0], dX[h0 + 1] = X[h0 + 1], ddX
             Y[y0], Y[y0 + 1] = F, ddX
-        else:
-            dX[S_X1], dX[S_X2], dX[S_X3], dX[S_X4] = plant_rhs(
-                X[S_X1], X[S_X2], X[S_X3], X[S_X4], u_c, u_r, w_x, w_th, P
-            )
         exo_observer_rhs(X, S_ZX, m1, m2, P, P_OBSX, dX)
         exo_observer_rhs(X, S_ZTH, m3, m4, P, P_OBSTH, dX)
         dX[S_DX], dX[S_DX + 1] = levant_rhs(X[S_DX], X[S_DX + 1], w_hat_x, P[P_G0], P[P_G1])
@@ -323,6 +311,28 @@ def _build(law: Law, structure: Structure = STRUCTURES["tora"]):
         Y[Y_WX], Y[Y_WTH] = w_x, w_th
         Y[Y_WHX], Y[Y_WHTH] = w_hat_x, w_hat_th
         return status, u_c, u_r
+
+    @_njit_closure
+    def mechanics(X, u_c, u_r, w_x, w_th, F, P, dX):
+        """The plant's derivatives into ``dX``: eqs. (3)/(4), or the host model
+        (:func:`tora.host.accelerations`) on a host structure. Returns ``X''`` (m/s^2, 0
+        without a host)."""
+        if has_host:
+            ddX, ddx, ddth = accelerations(
+                X[h0], X[h0 + 1], X[S_X1], X[S_X2], X[S_X3], X[S_X4], u_r, F, P,
+                lock_cart, lock_rotor,
+            )  # fmt: skip
+            dX[S_X1], dX[S_X2], dX[S_X3], dX[S_X4] = 0.0, 0.0, 0.0, 0.0
+            if not lock_cart:
+                dX[S_X1], dX[S_X2] = X[S_X2] + w_x, ddx
+                if not lock_rotor:
+                    dX[S_X3], dX[S_X4] = X[S_X4] + w_th, ddth
+            dX[h0], dX[h0 + 1] = X[h0 + 1], ddX
+            return ddX
+        dX[S_X1], dX[S_X2], dX[S_X3], dX[S_X4] = plant_rhs(
+            X[S_X1], X[S_X2], X[S_X3], X[S_X4], u_c, u_r, w_x, w_th, P
+        )
+        return 0.0
 
     @_njit_closure
     def fill_model(y, P):
@@ -443,24 +453,12 @@ def _build(law: Law, structure: Structure = STRUCTURES["tora"]):
                     for i in range(N_PLANT):
                         Xs[i] = X[i] + c * dt * K[s - 1, i] if s > 0 else X[i]
                     wx, wth = disturbance(t + c * dt, P)
+                    F = 0.0
                     if has_host:
                         for i in range(h0, n_state):
                             Xs[i] = X[i] + c * dt * K[s - 1, i] if s > 0 else X[i]
                         F = Ft[2 * k + (0 if s == 0 else (2 if s == 3 else 1))]
-                        ddX, ddx, ddth = accelerations(
-                            Xs[h0], Xs[h0 + 1], Xs[S_X1], Xs[S_X2], Xs[S_X3], Xs[S_X4],
-                            hold[1], F, P, lock_cart, lock_rotor,
-                        )  # fmt: skip
-                        K[s, S_X1], K[s, S_X2], K[s, S_X3], K[s, S_X4] = 0.0, 0.0, 0.0, 0.0
-                        if not lock_cart:
-                            K[s, S_X1], K[s, S_X2] = Xs[S_X2] + wx, ddx
-                            if not lock_rotor:
-                                K[s, S_X3], K[s, S_X4] = Xs[S_X4] + wth, ddth
-                        K[s, h0], K[s, h0 + 1] = Xs[h0 + 1], ddX
-                    else:
-                        K[s, S_X1], K[s, S_X2], K[s, S_X3], K[s, S_X4] = plant_rhs(
-                            Xs[S_X1], Xs[S_X2], Xs[S_X3], Xs[S_X4], hold[0], hold[1], wx, wth, P
-                        )
+                    mechanics(Xs, hold[0], hold[1], wx, wth, F, P, K[s])
                 for i in range(N_PLANT):
                     X[i] += dt / 6.0 * (K[0, i] + 2.0 * K[1, i] + 2.0 * K[2, i] + K[3, i])
                 if has_host:

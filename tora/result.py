@@ -20,7 +20,7 @@ from .params import ConfigError
 if TYPE_CHECKING:
     import control as ct
 
-__all__ = ["UNITS", "Result", "ResultFileError", "SimulationError", "write_atomic"]
+__all__ = ["UNITS", "Result", "ResultFileError", "SimulationError", "signal", "write_atomic"]
 
 # units of the signals a run can log (CSV header, plots)
 UNITS = {
@@ -224,3 +224,14 @@ class SimulationError(RuntimeError):
         super().__init__(
             f"scenario {scenario!r} stopped at t = {self.t:.4f} s: {reason}; state: {text}"
         )
+
+
+def signal(res: Result, name: str) -> np.ndarray:
+    """A logged signal of ``res``, or ``theta`` (= ``x3``), or ``ew_x``/``ew_theta``
+    (= ``w - w_hat``, the estimation error)."""
+    if name == "theta":
+        return res.x3
+    if name.startswith("ew_"):
+        axis = name[3:]
+        return res[f"w_{axis}"] - res[f"w_hat_{axis}"]
+    return res[name]
