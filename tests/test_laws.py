@@ -55,3 +55,11 @@ def test_supertwisting_is_continuous_where_sign_law_chatters():
     st = tora.run_scenario("dosmc-supertwisting", t_final=5.0)
     sg = tora.run_scenario("dosmc-single", t_final=5.0)
     assert chattering(st.t, st.u, start=2.0) < 0.1 * chattering(sg.t, sg.u, start=2.0)
+
+
+def test_split_laws_clip_their_own_torques():
+    """(11) and (22) each saturate at u_max (guarded_input), not only the applied torque."""
+    res = tora.run_scenario("dosmc-separate", t_final=1.0, u_max=0.05)
+    for name in ("u_x", "u_theta"):
+        assert np.max(np.abs(res[name])) <= 0.05 + 1e-15
+        assert np.max(np.abs(res[name])) == pytest.approx(0.05)  # it binds
