@@ -504,30 +504,38 @@ def load_config(path: str | Path | None) -> Config:
     """
     if path is None:
         return Config()
-    path = Path(path)
+    data = read_toml(Path(path), "config")
+    return Config.from_dict(data)
+
+
+def read_toml(path: Path, what: str) -> dict[str, Any]:
+    """The TOML file ``path`` as a dict; one-line :class:`ConfigError` prefixed ``what:``.
+
+    Missing, unreadable, a directory, binary, not UTF-8 or not TOML are errors; a UTF-8
+    byte-order mark, as some editors write, is accepted.
+    """
     try:
         raw = path.read_bytes()
     except FileNotFoundError:
-        raise ConfigError(f"config: file not found: {path}") from None
+        raise ConfigError(f"{what}: file not found: {path}") from None
     except IsADirectoryError:
-        raise ConfigError(f"config: {path}: is a directory, not a TOML file") from None
+        raise ConfigError(f"{what}: {path}: is a directory, not a TOML file") from None
     except OSError as exc:
-        raise ConfigError(f"config: {path}: cannot read: {exc.strerror or exc}") from None
+        raise ConfigError(f"{what}: {path}: cannot read: {exc.strerror or exc}") from None
     if raw.startswith(b"\xef\xbb\xbf"):
         raw = raw[3:]
     if b"\x00" in raw:
-        raise ConfigError(f"config: {path}: not a text file (it contains NUL bytes)")
+        raise ConfigError(f"{what}: {path}: not a text file (it contains NUL bytes)")
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
         raise ConfigError(
-            f"config: {path}: not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset {exc.start})"
+            f"{what}: {path}: not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset {exc.start})"
         ) from None
     try:
-        data = tomllib.loads(text)
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"config: {path}: not valid TOML: {_one_line(exc)}") from None
-    return Config.from_dict(data)
+        raise ConfigError(f"{what}: {path}: not valid TOML: {_one_line(exc)}") from None
 
 
 def _one_line(exc: BaseException) -> str:

@@ -41,7 +41,6 @@ import math
 import numbers
 import os
 import sys
-import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, fields
 from pathlib import Path
@@ -54,7 +53,7 @@ from .bridge import decode, logged_signals
 from .kernel import check_budget, simulate_batch
 from .layout import N_CORE_SIGNAL
 from .metrics import diverged_metrics, metrics
-from .params import _TABLES, Config, ConfigError, Sim
+from .params import _TABLES, Config, ConfigError, Sim, read_toml
 from .provenance import provenance
 from .registry import LAWS, Law, get_law
 from .result import Result, SimulationError, write_atomic
@@ -143,27 +142,6 @@ def _show(v: Any) -> str:
     if isinstance(v, np.generic):
         v = v.item()
     return repr(v)
-
-
-def _read_toml(path: Path) -> dict[str, Any]:
-    try:
-        raw = path.read_bytes()
-    except FileNotFoundError:
-        raise ConfigError(f"study: file not found: {path}") from None
-    except IsADirectoryError:
-        raise ConfigError(f"study: {path}: is a directory, not a TOML file") from None
-    except OSError as exc:
-        raise ConfigError(f"study: {path}: cannot read: {exc.strerror or exc}") from None
-    if raw.startswith(b"\xef\xbb\xbf"):
-        raw = raw[3:]
-    if b"\x00" in raw:
-        raise ConfigError(f"study: {path}: not a text file (it contains NUL bytes)")
-    try:
-        return tomllib.loads(raw.decode("utf-8"))
-    except UnicodeDecodeError as exc:
-        raise ConfigError(f"study: {path}: not UTF-8 text (offset {exc.start})") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"study: {path}: not valid TOML: {_one_line(exc)}") from None
 
 
 def _flatten(table: Mapping[str, Any], where: str, leaf_dicts: bool) -> dict[str, Any]:
@@ -319,7 +297,7 @@ def load_study(study: str | os.PathLike | Mapping[str, Any]) -> Study:
         law, both ``[grid]`` and ``[random]``, ``n <= 0``, a missing ``scenario``.
     """
     if isinstance(study, str | os.PathLike):
-        raw = _read_toml(Path(study))
+        raw = read_toml(Path(study), "study")
     elif isinstance(study, Mapping):
         raw = dict(study)
     else:
