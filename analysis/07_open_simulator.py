@@ -32,6 +32,8 @@ import numpy as np
 from IPython.display import Markdown, display
 
 import tora
+from tora import fmt
+from tora.analysis import loglog_slope
 from tora.compare import COLUMNS, comparison_table
 from tora.metrics import metrics
 from tora.runs import Runs
@@ -39,16 +41,6 @@ from tora.scenarios import SCENARIOS, Scenario, register
 
 plt.rcParams["figure.dpi"] = 80
 cfg = tora.Config()
-
-
-def md_table(rows, columns):
-    """Rows of comparison_table as a Markdown table ('-': not settled by the horizon)."""
-    head = "| scenario | " + " | ".join(f"{h} [{u}]" for h, u, _ in columns.values()) + " |"
-    lines = [head, "|" + "---|" * (len(columns) + 1)]
-    for r in rows:
-        cells = ["-" if r[k] is None else format(r[k], spec) for k, (_, _, spec) in columns.items()]
-        lines.append(f"| `{r['scenario']}` | " + " | ".join(cells) + " |")
-    return "\n".join(lines)
 
 
 # %% [markdown]
@@ -102,7 +94,12 @@ if "user-linear-surface" not in SCENARIOS:
 runs = Runs(cfg)
 names = ("dosmc-single", "user-linear-surface", "lqr")
 rows = comparison_table(names, runs=runs)
-display(Markdown(md_table(rows, COLUMNS)))
+# the rows of comparison_table as a Markdown table ('-': not settled by the horizon)
+display(Markdown(fmt.table_md(
+    [[f"`{r['scenario']}`", *(fmt.value(r[k], spec=spec, none="-")
+                              for k, (_, _, spec) in COLUMNS.items())] for r in rows],
+    ["scenario", *(f"{h} [{u}]" for h, u, _ in COLUMNS.values())],
+)))  # fmt: skip
 
 # %%
 fig, axes = plt.subplots(1, 2, figsize=(10, 3.2), sharex=True)
@@ -225,18 +222,16 @@ display(Markdown("\n".join(lines)))
 
 
 # %%
-def slope(name, noisy, key="residual_sigma_T", t_min=1e-3):
-    """Log-log slope of a metric against T over the periods >= t_min (None if any diverged)."""
-    pts = [(T, study[name, noisy, T]) for T in periods if T >= t_min]
-    if any(m.get("diverged") for _, m in pts):
-        return None
-    return float(np.polyfit(np.log([T for T, _ in pts]), np.log([m[key] for _, m in pts]), 1)[0])
-
-
+T_FIT = 1e-3  # s: the slopes are fitted over the periods T >= 1 ms
 parts = []
 for name in laws:
     for noisy in (False, True):
-        k = slope(name, noisy)
+        ms = [study[name, noisy, T] for T in periods]
+        # log-log slope of the residual of sigma_T against T (None if any point diverged)
+        k = loglog_slope(
+            periods, [m.get("residual_sigma_T", np.nan) for m in ms], x_min=T_FIT,
+            diverged=[bool(m.get("diverged")) for m in ms], skip_diverged=False,
+        )  # fmt: skip
         what = f"`{name}` {'with' if noisy else 'without'} noise"
         parts.append(f"{what}: diverged" if k is None else f"{what}: slope {k:.2f}")
 display(

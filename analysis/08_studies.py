@@ -40,7 +40,6 @@
 # no simulation.
 
 # %%
-import copy
 import math
 import os
 from pathlib import Path
@@ -48,15 +47,15 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 from IPython.display import Markdown, display
-from matplotlib.colors import LogNorm
-from matplotlib.lines import Line2D
-from matplotlib.patches import Patch, Rectangle
+from matplotlib.patches import Rectangle
 
 import tora
 from tora import fmt, linear
+from tora.analysis import heatmap, heatmap_legend, loglog_slope, lognorm
 from tora.metrics import RESIDUAL_WINDOW, SETTLING_BAND
 from tora.params import read_toml
-from tora.sweep import load_study, sweep
+from tora.studies import horizon, points, shrink
+from tora.sweep import sweep
 from tora.verdicts import load_claims
 
 plt.rcParams["figure.dpi"] = 80
@@ -65,40 +64,6 @@ FULL = os.environ.get("TORA_STUDIES_FULL", "") == "1"
 #: shrink factor of each study in the report (1 with TORA_STUDIES_FULL=1)
 FACTORS = {"roa": 4, "montecarlo": 10, "disturbance": 2, "torque": 4, "sampling": 2}
 cfg = tora.Config()
-
-
-def _pick(n: int, factor: int) -> np.ndarray:
-    """Indices of ceil(n / factor) evenly spaced values of n, both ends included."""
-    m = n if factor == 1 or n <= 2 else max(2, math.ceil(n / factor))
-    return np.round(np.linspace(0, n - 1, m)).astype(int)
-
-
-def shrink(study: dict, factor: int) -> dict:
-    """The study with every grid axis (linked keys together) and the random design shrunk."""
-    st = copy.deepcopy(study)
-    for key, values in st.get("grid", {}).items():
-        if key == "law":
-            continue
-        if isinstance(values, dict):  # [grid.NAME]: linked keys, one index for all
-            idx = _pick(len(next(iter(values.values()))), factor)
-            st["grid"][key] = {k: [v[i] for i in idx] for k, v in values.items()}
-        else:
-            st["grid"][key] = [values[i] for i in _pick(len(values), factor)]
-    if "random" in st:
-        st["random"]["n"] = math.ceil(st["random"]["n"] / factor)
-    return st
-
-
-def points(study: dict) -> int:
-    st = load_study(study)
-    laws = max(1, len(st.laws))
-    grid = [len(next(iter(v.values()))) if isinstance(v, dict) else len(v) for _, v in st.grid]
-    return laws * math.prod(grid) * (st.n or 1)
-
-
-def horizon(study: dict) -> float:
-    return float(study.get("set", {}).get("sim.t_final", cfg.sim.t_final))
-
 
 full, run = {}, {}
 rows = []
@@ -117,31 +82,7 @@ display(
     )
 )
 
-
-def heatmap(ax, x, y, z, *, norm=None, cmap="viridis", diverged=None, title=""):
-    """z[y, x] as cells at the grid values; NaN grey, diverged points marked with a cross."""
-    cm = plt.get_cmap(cmap).copy()
-    cm.set_bad("0.82")
-    mesh = ax.pcolormesh(x, y, np.ma.masked_invalid(z), shading="nearest", cmap=cm, norm=norm)
-    if diverged is not None and diverged.any():
-        yy, xx = np.nonzero(diverged)
-        ax.plot(x[xx], y[yy], "x", color="crimson", ms=4, mew=1)
-    ax.set_title(title, fontsize=9)
-    return mesh
-
-
-def lognorm(*arrays, decades: float | None = None) -> LogNorm:
-    """A log colour scale over the positive values (at most ``decades`` below the largest)."""
-    v = np.concatenate([np.ravel(a) for a in arrays])
-    v = v[np.isfinite(v) & (v > 0)]
-    low = v.min() if decades is None else max(v.min(), v.max() / 10**decades)
-    return LogNorm(vmin=low, vmax=v.max())
-
-
-LEGEND = [
-    Patch(color="0.82", label="no value (not settled, or stopped)"),
-    Line2D([], [], ls="", marker="x", color="crimson", label="diverged (stopped early)"),
-]
+LEGEND = heatmap_legend()  # the heatmaps' grey cells (no value) and crosses (diverged)
 
 # %% [markdown]
 # ## 1. Region of attraction and settling map
@@ -724,17 +665,13 @@ same = all(
 )  # fmt: skip
 
 
-def slope(law: str, j: int, key: str = "residual_sigma_T", t_min: float = 1e-3):
-    d = sp.sel(law=law).isel(noise_level=j)
-    sel = (T >= t_min) & ~d.diverged.values
-    if sel.sum() < 2:
-        return None
-    return float(np.polyfit(np.log(T[sel]), np.log(d[key].values[sel]), 1)[0])
-
-
+T_FIT = 1e-3  # s: the slopes are fitted over the periods T >= 1 ms, diverged runs left out
 parts, smaller = [], []
 for law in LAWS_S:
-    ks = [slope(law, j) for j in range(LEVELS.size)]
+    ks = [
+        loglog_slope(T, d.residual_sigma_T.values, x_min=T_FIT, diverged=d.diverged.values)
+        for d in (sp.sel(law=law).isel(noise_level=j) for j in range(LEVELS.size))
+    ]
     for j, k in enumerate(ks):
         what = f"{LABEL[law]} {'without' if LEVELS[j] == 0 else 'with'} noise"
         parts.append(f"{what}: {'diverged' if k is None else f'slope {fmt.number(k, 2)}'}")

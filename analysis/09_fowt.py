@@ -39,7 +39,6 @@
 import math
 
 import matplotlib.pyplot as plt
-import numpy as np
 from IPython.display import Markdown, display
 from scipy import signal
 
@@ -47,8 +46,6 @@ import tora
 from tora import fowt
 from tora.claims import CHECKS
 from tora.fatigue import WOHLER_STEEL
-from tora.host import H_CX, H_KX, host_vector
-from tora.metrics import rms
 from tora.params import Config
 from tora.runs import Runs
 from tora.scenarios import run_scenario
@@ -192,25 +189,15 @@ EXTRA = {
     "cart on k_x, no damper": ("fowt-tmd", {"host": {"k_tmd": cfg.plant.k_x, "c_x": 0.0}}),
 }
 
-
-def power_flow(res):
-    """Mean powers after the start-up (W): the wave's into the host, the cart's out of it;
-    and the cart's RMS stroke (m)."""
-    keep = res.t >= fowt.T_SKIP
-    hv = host_vector(Config.from_dict(res.meta["config"]))  # the run's own spring and damper
-    V = res["X_dot"][keep]
-    wave = float(np.mean(res["F"][keep] * V))
-    cart = float(-np.mean((hv[H_KX] * res["x1"][keep] + hv[H_CX] * res["x2"][keep]) * V))
-    return wave, cart, rms(res["x1"][keep])
-
-
-flows = {LABEL[n]: (power_flow(runs.result(n)), rows[n]["host_reduction"]) for n in NAMES}
+# fowt.power_flow: mean powers after the start-up (W), the wave's into the host and the
+# cart's out of it (the run's own spring and damper), and the cart's RMS stroke (m)
+flows = {LABEL[n]: (fowt.power_flow(runs.result(n)), rows[n]["host_reduction"]) for n in NAMES}
 for label, (n, over) in EXTRA.items():
     law = over.get("law")
     tables = {k: v for k, v in over.items() if k != "law"}
     res = run_scenario(n, cfg, law=law, **tables)
     m = fowt.metrics(res, Config.from_dict(res.meta["config"]), ref["host_rms"])
-    flows[label] = (power_flow(res), m["host_reduction"])
+    flows[label] = (fowt.power_flow(res), m["host_reduction"])
 display(
     Markdown(
         "| seed 1 | host RMS reduction | wave power in [mW] | taken by the cart [mW] | share "

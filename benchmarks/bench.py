@@ -239,6 +239,113 @@ def user_law_ratio(reps: int, t_final: float) -> dict[str, Any]:
     }
 
 
+# --- a hand-written loop of the same equations ----------------------------------------------
+HAND_TARGET = 1.0  # kernel / hand loop for the paper's laws
+HAND_USER_TARGET = 1.05  # kernel / hand loop for a registered user law of the same cost
+
+
+def hand_loop(law_fn: Callable, n_law: int, n_signal: int) -> Callable:
+    """A fixed-step RK4 loop written by hand, as a numba user would, around the same
+    compiled equations the kernel uses (plant (3)/(4), observers (29)/(30), differentiators
+    (10)/(23), the law's function in its full form ``(t, y, p, X, dX, Y)``): no structure,
+    no sampling, no noise, no status checks, the torque clipped at ``u_max``. It records the
+    state and the torque on the output grid, as the kernel records its state and signals.
+    """
+    from tora.layout import (
+        C_MODEL, N_CONTROLLER_INPUT, N_CORE, P_G0, P_G1, P_G2, P_G3, P_MODEL, P_OBSTH, P_OBSX,
+        P_UMAX, S_DTH, S_DX, S_ZTH, S_ZX,
+    )  # fmt: skip
+    from tora.observer import exo_observer_estimate, exo_observer_rhs, levant_rhs
+    from tora.plant import plant_rhs
+
+    n_state = N_CORE + n_law
+
+    @numba.njit(inline="always")
+    def f(t, X, P, L, dX, Y, y):
+        for i in range(n_state):
+            dX[i] = 0.0
+        w_x, w_th = disturbance(t, P)
+        wh_x = exo_observer_estimate(X, S_ZX, X[0], P, P_OBSX)
+        wh_th = exo_observer_estimate(X, S_ZTH, X[2], P, P_OBSTH)
+        y[0], y[1], y[2], y[3] = X[0], X[1], X[2], X[3]
+        y[4], y[5], y[6], y[7] = wh_x, wh_th, X[S_DX + 1], X[S_DTH + 1]
+        u, _, _ = law_fn(t, y, L, X, dX, Y)
+        u = max(-P[P_UMAX], min(P[P_UMAX], u))
+        dX[0], dX[1], dX[2], dX[3] = plant_rhs(X[0], X[1], X[2], X[3], u, u, w_x, w_th, P)
+        exo_observer_rhs(X, S_ZX, X[0], X[1], P, P_OBSX, dX)
+        exo_observer_rhs(X, S_ZTH, X[2], X[3], P, P_OBSTH, dX)
+        dX[S_DX], dX[S_DX + 1] = levant_rhs(X[S_DX], X[S_DX + 1], wh_x, P[P_G0], P[P_G1])
+        dX[S_DTH], dX[S_DTH + 1] = levant_rhs(X[S_DTH], X[S_DTH + 1], wh_th, P[P_G2], P[P_G3])
+        return u
+
+    @numba.njit(nogil=True)
+    def run(X0, P, L, n_steps, dt, decim, out_X, out_u):
+        X = X0.copy()
+        K = np.zeros((4, n_state))
+        Xs = np.zeros(n_state)
+        Y = np.zeros(max(n_signal, 1))
+        y = np.zeros(N_CONTROLLER_INPUT)
+        for i in range(5):
+            y[C_MODEL + i] = P[P_MODEL + i]
+        for k in range(n_steps + 1):
+            t = k * dt
+            u = f(t, X, P, L, K[0], Y, y)
+            if k % decim == 0:
+                out_X[k // decim] = X
+                out_u[k // decim] = u
+            if k == n_steps:
+                break
+            for i in range(n_state):
+                Xs[i] = X[i] + 0.5 * dt * K[0, i]
+            f(t + 0.5 * dt, Xs, P, L, K[1], Y, y)
+            for i in range(n_state):
+                Xs[i] = X[i] + 0.5 * dt * K[1, i]
+            f(t + 0.5 * dt, Xs, P, L, K[2], Y, y)
+            for i in range(n_state):
+                Xs[i] = X[i] + dt * K[2, i]
+            f(t + dt, Xs, P, L, K[3], Y, y)
+            for i in range(n_state):
+                X[i] += dt / 6.0 * (K[0, i] + 2.0 * K[1, i] + 2.0 * K[2, i] + K[3, i])
+        return X
+
+    return run
+
+
+def hand_loop_ratio(pr: Prepared, reps: int, t_final: float) -> dict[str, Any]:
+    """Warm time of the kernel against :func:`hand_loop` on the same closed loop, one
+    trajectory, one thread, in this process; and the largest state difference."""
+    from tora.kernel import _full_form
+
+    law = pr.law
+    fn = law.fn if law.form == "full" else _full_form(law, "bench")
+    n_signal = len(law.signals) + 5
+    run = hand_loop(fn, len(law.states), n_signal)
+    n_steps, decim = round(t_final / DT), round(DT_OUT / DT)
+    out_X = np.zeros((n_steps // decim + 1, pr.X0.size))
+    out_u = np.zeros(n_steps // decim + 1)
+    L = pr.p_law if pr.p_law.size else np.zeros(1)
+
+    def hand() -> None:
+        run(pr.X0, pr.p, L, n_steps, DT, decim, out_X, out_u)
+
+    hand()
+    run_tora(pr, t_final=t_final)
+    # interleaved repeats: the two see the same machine load
+    t_hand, t_kernel = [], []
+    for _ in range(reps):
+        t_hand.append(best_time(hand, 1)[0])
+        t_kernel.append(best_time(lambda: run_tora(pr, t_final=t_final), 1)[0])
+    out = run_tora(pr, t_final=t_final)
+    return {
+        "law": law.name,
+        "horizon_s": t_final,
+        "hand_s": min(t_hand),
+        "kernel_s": min(t_kernel),
+        "ratio": min(t_kernel) / min(t_hand),
+        "max_state_difference": float(np.max(np.abs(out.X[0] - out_X))),
+    }
+
+
 # --- measurements -------------------------------------------------------------------------
 def setup(boundary_layer: float = 0.0, law: str = LAW, **overrides: Any) -> Prepared:
     """The benchmark closed loop (``dosmc-single`` with ``[sim]`` overrides), prepared."""
@@ -644,6 +751,29 @@ def main(argv: list[str] | None = None) -> int:
     }
 
     res["user_law"] = user_law_ratio(reps, 2.0 if quick else T_FINAL)
+    t_hand = 2.0 if quick else T_FINAL
+    res["hand_loop"] = {
+        "paper_law": hand_loop_ratio(pr, reps, t_hand),
+        "user_law": hand_loop_ratio(
+            prepare("lqr-nodist", law="bench-user-lqr", u_max=math.inf), reps, t_hand
+        ),
+    }
+    say("## The kernel against a hand-written numba RK4 loop of the same equations")
+    say()
+    rows = []
+    for what, key, target in (
+        ("the paper's law (27), `dosmc-single`", "paper_law", HAND_TARGET),
+        ("a registered user law (LQR as `fn(t, y, p)`), `lqr-nodist`", "user_law",
+         HAND_USER_TARGET),
+    ):  # fmt: skip
+        h = res["hand_loop"][key]
+        rows.append([
+            what, fmt_t(h["hand_s"]), fmt_t(h["kernel_s"]), f"{h['ratio']:.3f}",
+            f"<= {target:g}: {'PASS' if h['ratio'] <= target else 'FAIL'}",
+            f"{h['max_state_difference']:.1e}",
+        ])  # fmt: skip
+    say(table(["law", "hand loop", "kernel", "kernel / hand", "target", "max |dX|"], rows))
+    say()
 
     # -- pure-Python baselines ----------------------------------------------------------
     t_py = 0.5 if quick else T_FINAL

@@ -207,6 +207,31 @@ def test_plot_writes_a_figure(tmp_path, capsys):
     assert "<svg" in text and "[rad]" in text  # labelled with units
 
 
+def test_plot_takes_every_signal_the_run_records(tmp_path, capsys):
+    """A host run records signals of its own (X, X_dot, a_host): tora plot accepts every
+    signal tora simulate writes, and an unknown one is one line naming them, exit 2."""
+    import tora
+
+    npz = tmp_path / "run.npz"
+    assert main(["simulate", "fowt-dosmc", "--out", str(npz), *SHORT]) == 0
+    written = [n for n in tora.Result.load(npz).names if n != "t"]
+    assert {"X", "X_dot", "a_host"} <= set(written)
+    out = tmp_path / "host.png"
+    capsys.readouterr()
+    argv = ["plot", "fowt-dosmc", "--signals", "X,X_dot,a_host", "--out", str(out), *SHORT]
+    assert main(argv) == 0
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "signals: X, X_dot, a_host" in capsys.readouterr().out
+    bad = tmp_path / "bad.png"
+    argv = ["plot", "fowt-dosmc", "--signals", "X,nope", "--out", str(bad), *SHORT]
+    assert main(argv) == 2
+    stdout, err = capsys.readouterr()
+    assert stdout == "" and err.count("\n") == 1 and "Traceback" not in err
+    assert err.startswith("tora: --signals: unknown signal 'nope' for fowt-dosmc")
+    assert err.rstrip().split("available: ")[1].split(", ") == [*written, "theta"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["host.png", "run.npz"]
+
+
 def test_compare_law_adds_a_row(capsys):
     argv = ["compare", "dosmc-single", "--law", "lqr", "--json", *SHORT]
     assert main(argv) == 0

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 import scipy.linalg
 
+import tora
 from tora import fowt, waves
 from tora.claims import damps_host
 from tora.cli import main
@@ -29,7 +30,7 @@ SHORT = {"sim": {"t_final": 30.0}}
 
 def test_the_scenarios_exist_and_say_whose_they_are():
     for name in FOWT:
-        assert SCENARIOS[name].host
+        assert tora.structures.get_structure(SCENARIOS[name].structure).inputs == ("F",)
     for name in ("fowt-lqr", "fowt-absorber"):
         assert "(ours)" in SCENARIOS[name].title
     assert SCENARIOS["fowt-dosmc"].law == "single"  # the paper's law, unchanged

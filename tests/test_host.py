@@ -20,8 +20,10 @@ def _run(cfg, structure, F, law="none", t_final=2.0, x0=None):
     if x0 is not None:
         cfg = cfg.replace(initial=dict(zip(("x1", "x2", "x3", "x4"), x0, strict=True)))
     p_law = lw.vector(cfg)
-    X0 = initial_state(cfg, lw, p_law, n_host=2)
-    return cfg, simulate_batch(lw, X0, pack(cfg), p_law, cfg.sim, structure=structure, F=F)
+    X0 = initial_state(cfg, lw, p_law, structure)
+    return cfg, simulate_batch(
+        lw, X0, pack(cfg, structure), p_law, cfg.sim, structure=structure, F=F
+    )
 
 
 def test_free_undamped_coupled_system_conserves_energy():
@@ -119,10 +121,11 @@ def test_locked_structures():
     h, pl = cfg.host, cfg.plant
     # a locked TORA and a host released from X = 1 mm oscillate at sqrt(K_h / (M_h + m))
     lw = get_law("none")
-    X0 = initial_state(cfg, lw, lw.vector(cfg), n_host=2)
+    X0 = initial_state(cfg, lw, lw.vector(cfg), "host-locked")
     X0[-2] = 1e-3
     sim = cfg.sim.__class__(t_final=2.0)
-    out = simulate_batch(lw, X0, pack(cfg), lw.vector(cfg), sim, structure="host-locked", F=F)
+    P = pack(cfg, "host-locked")
+    out = simulate_batch(lw, X0, P, lw.vector(cfg), sim, structure="host-locked", F=F)
     Xh = out.X[0, :, -2]
     w = math.sqrt(h.K_h / (h.M_h + pl.M_x + pl.m_e))
     np.testing.assert_allclose(Xh, 1e-3 * np.cos(w * out.t), atol=1e-9)
@@ -135,6 +138,6 @@ def test_locked_structures():
 def test_host_force_table_is_required():
     cfg = tora.Config()
     lw = get_law("none")
-    X0 = initial_state(cfg, lw, lw.vector(cfg), n_host=2)
-    with pytest.raises(tora.ConfigError, match="host force needs"):
-        simulate_batch(lw, X0, pack(cfg), lw.vector(cfg), cfg.sim, structure="host")
+    X0 = initial_state(cfg, lw, lw.vector(cfg), "host")
+    with pytest.raises(tora.ConfigError, match="its inputs .* need"):
+        simulate_batch(lw, X0, pack(cfg, "host"), lw.vector(cfg), cfg.sim, structure="host")

@@ -1,5 +1,6 @@
 """The controller's [model] against the true [plant]."""
 
+import inspect
 import json
 from pathlib import Path
 
@@ -19,18 +20,48 @@ from tora.scenarios import prepare
 FINGERPRINTS = json.loads((Path(__file__).parent / "data" / "pre_redesign.json").read_text())
 
 
-def _run(name, cfg=None):
+# Laws whose parameters come from a python-control design (ct.lqr, Ackermann's formula via
+# np.linalg): LAPACK/OpenBLAS, whose last bits depend on the CPU's kernels (AVX-512 or not).
+LAPACK_LAWS = {"lqr", "smc", "ismc"}
+TOL_FACTOR = 10.0  # two machines differed by up to 3x the bracket (AMD EPYC, no AVX-512)
+AGGREGATES = {
+    "last": lambda a: float(a[-1]),
+    "sum": lambda a: float(np.sum(a)),
+    "sumabs": lambda a: float(np.sum(np.abs(a))),
+}
+
+
+def _run(name, cfg=None, **kw):
     try:
-        return tora.run_scenario(name, cfg), None
+        return tora.run_scenario(name, cfg, **kw), None
     except tora.SimulationError as exc:
         return exc.result, exc.t
 
 
+def _rounding_unit(a: np.ndarray, agg: str) -> float:
+    """One rounding unit of an aggregate: eps times the largest |sample| for the last one,
+    eps times the sum of |samples| for a sum (each addition rounds by that much at most)."""
+    eps = np.finfo(float).eps
+    return float(eps * (np.max(np.abs(a)) if agg == "last" else np.sum(np.abs(a))))
+
+
 @pytest.mark.parametrize("name", list(tora.SCENARIOS))
 def test_model_equal_to_plant_is_bit_identical_to_before(paper, name):
-    """[model] = [plant] written out gives exactly the run without [model], and both give
-    exactly what the simulator computed before the law registry existed (fingerprints
-    recorded from commit 7bbf0d8; the SMC baselines' since their gains are computed)."""
+    """[model] = [plant] written out gives exactly the run without [model] (bit for bit, in
+    this process), and both give what the simulator computed before the law registry
+    existed (fingerprints recorded from commit 7bbf0d8; the SMC baselines' since their gains
+    are computed): exactly for the laws with typed gains (the paper's DO-SMC laws, open loop),
+    within a tolerance for the laws whose gains come from LAPACK (lqr, smc, ismc).
+
+    That tolerance is ``10 (|f(dt) - f(dt/2)| + eps R)`` for each recorded aggregate ``f``
+    (last sample, sum, sum of ``|.|``), with both runs computed here: the step-halving
+    difference is the scale of the run's numerical error at ``dt`` (RK4's global error by
+    Richardson where that dominates, as for the switching SMC signals; for the smooth LQR
+    signals it shrinks only ~2.4x per halving, i.e. it is the rounding noise, the scale of
+    a difference caused by the last bits of a gain). ``R`` is the aggregate's rounding unit
+    scale (``max |a|`` for the last sample, ``sum |a|`` for a sum): the halving difference
+    can vanish by coincidence (smc's ``sum |w_hat_x|``) while the gains' last bits still
+    move it by an ulp of the sum."""
     res, stop = _run(name)
     explicit, stop2 = _run(name, paper.replace(model=paper.plant.to_dict()))
     assert stop == stop2
@@ -42,19 +73,36 @@ def test_model_equal_to_plant_is_bit_identical_to_before(paper, name):
         return
     if "stopped" in before:
         assert stop == before["stopped"]["last"]
+    lapack = tora.SCENARIOS[name].law in LAPACK_LAWS
+    if lapack:
+        half, _ = _run(name, dt=paper.sim.dt / 2)
     for sig, fp in before.items():
         if sig == "stopped":
             continue
         a = res[sig]
         assert a.size == fp["n"], sig
-        assert float(a[-1]) == fp["last"], sig
-        assert float(np.sum(a)) == fp["sum"], sig
-        assert float(np.sum(np.abs(a))) == fp["sumabs"], sig
+        for agg, f in AGGREGATES.items():
+            if not lapack:
+                assert f(a) == fp[agg], (sig, agg)
+                continue
+            assert half[sig].size == a.size, sig  # the same output grid (dt_out)
+            tol = TOL_FACTOR * (abs(f(a) - f(half[sig])) + _rounding_unit(a, agg))
+            assert abs(f(a) - fp[agg]) <= tol, (sig, agg, f(a), fp[agg], tol)
 
 
 def test_every_fingerprint_is_a_registered_scenario():
     assert set(FINGERPRINTS["scenarios"]) <= set(tora.SCENARIOS)
     assert len(FINGERPRINTS["scenarios"]) == 15  # every scenario the redesign had to keep
+
+
+def test_the_tolerant_fingerprints_are_exactly_the_laws_designed_with_python_control():
+    """Every other fingerprinted law is compared bit for bit: its pack uses no design."""
+    designed = {
+        name for name, law in tora.LAWS.items()
+        if law.pack is not None and ".linear import" in inspect.getsource(law.pack)
+    }  # fmt: skip
+    fingerprinted = {tora.SCENARIOS[name].law for name in FINGERPRINTS["scenarios"]}
+    assert designed & fingerprinted == LAPACK_LAWS
 
 
 def test_model_defaults_to_plant():

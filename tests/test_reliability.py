@@ -1,4 +1,5 @@
-"""The compiled cache heals itself, runs stop on Ctrl-C, long runs show progress."""
+"""The compiled cache heals itself, runs stop on Ctrl-C (the CLI also while importing), long
+runs show progress."""
 
 import json
 import os
@@ -11,6 +12,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 import tora
 
@@ -156,3 +158,52 @@ def test_kernels_cached_by_different_processes_load_side_by_side(tmp_path):
     assert both.returncode == 0, both.stderr
     ref = tora.run_scenario("dosmc-separate", t_final=0.01, dt_out=1e-4).u_x[1]
     assert float(both.stdout) == ref and ref > 1.0
+
+
+def _interrupting_numpy(tmp_path: Path) -> dict[str, str]:
+    """An environment whose first ``import numpy`` sends the process SIGINT: a real Ctrl-C
+    in the middle of ``import tora`` (numpy is among its first heavy imports), at a known
+    point instead of after a guessed delay."""
+    shadow = tmp_path / "shadow"
+    shadow.mkdir()
+    (shadow / "numpy.py").write_text(
+        "import os, signal, time\nos.kill(os.getpid(), signal.SIGINT)\ntime.sleep(30)\n"
+    )
+    env = dict(os.environ, PYTHONPATH=str(shadow))
+    env.pop("NUMBA_CACHE_DIR", None)
+    return env
+
+
+def _launch(argv, env, cwd):
+    return subprocess.run(argv, capture_output=True, text=True, env=env, cwd=cwd, timeout=120)
+
+
+def test_ctrl_c_while_the_console_script_imports_tora_is_one_line_and_exit_130(tmp_path):
+    script = Path(sys.executable).with_name("tora")
+    if not script.is_file():
+        pytest.skip(f"no console script {script} (pip install -e . installs it)")
+    env = _interrupting_numpy(tmp_path)
+    # the launcher imports nothing heavy: the whole import of tora happens inside its handler
+    light = _launch(
+        [sys.executable, "-c", "import sys, _tora_launch; "
+         "print(sorted(m for m in sys.modules if m.split('.')[0] in ('tora', 'numpy')))"],
+        dict(os.environ), tmp_path,
+    )  # fmt: skip
+    assert light.returncode == 0 and light.stdout == "[]\n", light.stdout + light.stderr
+    proc = _launch([str(script), "scenarios"], env, tmp_path)
+    assert (proc.returncode, proc.stderr, proc.stdout) == (130, "tora: interrupted\n", "")
+    # a library import in the same environment is interrupted as always: KeyboardInterrupt
+    lib = _launch([sys.executable, "-c", "import tora"], env, tmp_path)
+    assert lib.returncode == -signal.SIGINT, lib.stderr
+    assert lib.stderr.rstrip().endswith("KeyboardInterrupt") and "numpy.py" in lib.stderr
+
+
+@pytest.mark.xfail(
+    reason="runpy imports tora/__init__.py before tora/__main__.py runs: needs a handler "
+    "around the package's own imports in tora/__init__.py (python -m tora only)",
+    strict=True,
+)
+def test_ctrl_c_while_python_m_tora_imports_tora_is_one_line_and_exit_130(tmp_path):
+    proc = _launch([sys.executable, "-m", "tora", "scenarios"], _interrupting_numpy(tmp_path),
+                   tmp_path)  # fmt: skip
+    assert (proc.returncode, proc.stderr, proc.stdout) == (130, "tora: interrupted\n", "")

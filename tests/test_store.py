@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import ast
 import hashlib
+import json
 from pathlib import Path
 
 import numba
@@ -45,6 +46,25 @@ def _same(a: tora.Result, b: tora.Result) -> None:
     for name in a.names:
         assert np.array_equal(a[name], b[name]), name
         assert a[name].dtype == b[name].dtype
+
+
+#: The provenance's time fields: the clock (one-second resolution), not the results.
+TIME_FIELDS = ("build_time",)
+
+
+def _timeless(ds):
+    """``ds`` without the provenance's time fields, flat and inside the ``provenance`` JSON;
+    every other attribute, value and coordinate kept."""
+    out = ds.copy()
+    for key in TIME_FIELDS:
+        out.attrs.pop(key, None)
+    if "provenance" in out.attrs:
+        prov = json.loads(out.attrs["provenance"])
+        assert set(TIME_FIELDS) <= set(prov), "the provenance has no time field: stale list?"
+        out.attrs["provenance"] = json.dumps(
+            {k: v for k, v in prov.items() if k not in TIME_FIELDS}
+        )
+    return out
 
 
 def test_off_unless_the_environment_turns_it_on(tmp_path, monkeypatch):
@@ -224,24 +244,30 @@ def test_a_sweep_miss_then_hit_is_identical(cache, monkeypatch):
     hit = sw.sweep(_study())
     xr.testing.assert_equal(miss, hit)  # values and coordinates, bit for bit
     assert hit.attrs["results_cache"].startswith("hit: computed at commit ")
-    # the attributes are the computing run's, but for this call's own commit and time
-    same = {k: v for k, v in miss.attrs.items() if k != "build_time"}
+    # the attributes are the computing run's (its time inside "provenance" included), but
+    # for this call's own commit and time
+    same = {k: v for k, v in miss.attrs.items() if k not in TIME_FIELDS}
     assert {k: v for k, v in hit.attrs.items() if k in same} == same
+    assert set(hit.attrs) == set(miss.attrs) | {"results_cache"}
     assert miss.diverged.dtype == hit.diverged.dtype == bool
     with pytest.raises(AssertionError, match="the kernel ran"):
         sw.sweep(_study(**{"sim.u_max": [0.5]}))  # another study: another key
 
 
-def test_a_corrupt_sweep_entry_is_recomputed(cache, capsys):
+def test_a_corrupt_sweep_entry_is_recomputed(cache, capsys, monkeypatch):
     import xarray as xr
 
     from tora import sweep as sw
 
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", "0")  # the provenance's clock, made to tick
     first = sw.sweep(_study())
     (entry,) = _entries(cache, "sweeps")
     entry.write_bytes(b"CDF\x02 truncated")
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", "1")
     again = sw.sweep(_study())
-    xr.testing.assert_identical(first, again)
+    assert first.attrs["build_time"] != again.attrs["build_time"]
+    # recomputed: the same values, coordinates and attributes but for the time
+    xr.testing.assert_identical(_timeless(first), _timeless(again))
     assert "discarded a corrupt results-cache entry" in capsys.readouterr().err
 
 
@@ -308,3 +334,97 @@ def test_a_sweep_key_follows_force_files_in_linked_grids(cache, tmp_path):
     key = store.sweep_key(*args)
     b.write_text("0,0\n100,3\n")
     assert store.sweep_key(*args) != key
+
+
+# --- host runs and law parameters: every input that changes a result misses the cache ------
+HOST_T = 2.0  # s of fowt-locked: enough for the sea state to move the host
+FORCE = "t,force\n0,0\n1,0.5\n100,1\n"  # N at model scale, linearly interpolated
+
+
+def _host(change: dict, force_file: Path | None = None) -> tora.Result:
+    tables = {table: dict(values) for table, values in change.items()}
+    if force_file is not None:
+        tables.setdefault("waves", {}).update(kind="csv", file=str(force_file))
+    return tora.run_scenario("fowt-locked", t_final=HOST_T, **tables)
+
+
+def test_a_host_run_is_cached_and_hit(cache, monkeypatch):
+    first = _host({})
+    assert len(_entries(cache)) == 1 and "X" in first and np.ptp(first.X) > 0
+    _no_kernel(monkeypatch)
+    _same(first, _host({}))
+
+
+@pytest.mark.parametrize(
+    "change",
+    [
+        {"waves": {"seed": 2.0}},
+        {"waves": {"Hs": 3.0}},
+        {"waves": {"Tp": 7.0}},
+        {"waves": {"gain": 0.1}},
+        {"waves": {"kind": "harmonic"}},
+        {"host": {"zeta_h": 0.03}},
+        {"host": {"K_h": 0.9 * tora.Config().host.K_h}},
+    ],
+    ids=lambda c: ".".join(f"{t}.{k}" for t, kv in c.items() for k in kv),
+)
+def test_a_host_run_misses_when_its_sea_or_its_host_changes(cache, monkeypatch, change):
+    first = _host({})
+    changed = _host(change)
+    assert len(_entries(cache)) == 2, "the changed run was served from the first one's entry"
+    assert not np.array_equal(changed.X, first.X)
+    monkeypatch.delenv(store.ENV)
+    _same(changed, _host(change))  # what an uncached run of the changed config gives
+
+
+def test_a_host_run_misses_when_its_force_file_changes_under_the_same_path(cache, monkeypatch):
+    path = cache.parent / "force.csv"
+    path.write_text(FORCE)
+    first = _host({}, path)
+    path.write_text(FORCE.replace("0.5", "0.8"))  # the same config, another force
+    changed = _host({}, path)
+    assert len(_entries(cache)) == 2, "the edited file was served from the old entry"
+    assert not np.array_equal(changed.X, first.X)
+    monkeypatch.delenv(store.ENV)
+    _same(changed, _host({}, path))
+
+
+@numba.njit
+def _pd(t, y, p):
+    return -p[0] * y[2] - p[1] * y[3] + p[2] * y[0]
+
+
+PD_PARAMS = {"kp": 0.02, "kd": 0.005, "kc": 0.01}
+
+
+@pytest.mark.parametrize("param", list(PD_PARAMS))
+def test_a_sweep_misses_when_a_law_parameter_value_changes(cache, monkeypatch, param):
+    """A registered law's parameter values are part of the sweep key: each one, changed
+    (re-registered), changes the key and recomputes the same as an uncached sweep."""
+    import xarray as xr
+
+    from tora import sweep as sw
+    from tora.scenarios import scenario
+
+    study = {"scenario": "lqr-nodist", "law": "store-pd", "set": {"sim.t_final": T},
+             "grid": {"initial.x1": [0.05, 0.1]}}  # fmt: skip
+
+    def key():
+        st = sw.load_study(study)
+        return store.sweep_key(st, sw._base_config(st), [tora.LAWS["store-pd"]],
+                               scenario("lqr-nodist"))  # fmt: skip
+
+    tora.register_law("store-pd", _pd, PD_PARAMS, replace=True)
+    try:
+        before, first = key(), sw.sweep(study)
+        assert key() == before  # the same registration, the same key
+        tora.register_law("store-pd", _pd, {**PD_PARAMS, param: 2 * PD_PARAMS[param]},
+                          replace=True)  # fmt: skip
+        assert key() != before
+        changed = sw.sweep(study)
+        assert len(_entries(cache, "sweeps")) == 2, "served from the old parameters' entry"
+        assert not changed.equals(first)
+        monkeypatch.delenv(store.ENV)
+        xr.testing.assert_identical(_timeless(changed), _timeless(sw.sweep(study)))
+    finally:
+        tora.unregister_law("store-pd")

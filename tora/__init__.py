@@ -14,40 +14,44 @@ from .params import Config, ConfigError, load_config
 from .registry import LAWS, Law, LawError, register_law, unregister_law
 from .result import Result, SimulationError
 from .scenarios import SCENARIOS, run_batch, run_scenario
+from .structures import STRUCTURES, Structure, register_structure
 
 __version__ = "0.2.0"
 
 __all__ = [
     "LAWS",
     "SCENARIOS",
+    "STRUCTURES",
     "Config",
     "ConfigError",
     "Law",
     "LawError",
     "Result",
     "SimulationError",
+    "Structure",
     "closed_loop_nlsys",
     "disturbance_input",
     "initial_state",
     "load_config",
     "model_terms",
     "register_law",
+    "register_structure",
     "run_batch",
     "run_scenario",
     "unregister_law",
 ]
 
 _SUBMODULES = (
-    "bridge", "claims", "cli", "closedloop", "compare", "fatigue", "figures", "fmt", "fowt", "host",
-    "jit", "kernel", "laws", "layout", "linear", "metrics", "noise", "observer", "params",
-    "plant", "provenance", "registry", "result", "runs", "scenarios", "store", "sweep",
-    "verdicts",
-    "waves",
+    "analysis", "bridge", "claims", "cli", "closedloop", "compare", "fatigue", "figures", "fmt",
+    "fowt", "host", "jit", "kernel", "laws", "layout", "linear", "metrics", "noise", "observer",
+    "params", "plant", "provenance", "registry", "result", "runs", "scenarios", "store", "studies",
+    "structures", "sweep", "verdicts", "waves",
 )  # fmt: skip
 _LAZY = {
     "closed_loop_nlsys": "closedloop",
     "disturbance_input": "closedloop",
     "initial_state": "closedloop",
+    "input_signals": "closedloop",
 }
 
 

@@ -15,20 +15,16 @@ from typing import Any
 
 import numpy as np
 
-from .host import host_vector
 from .kernel import BatchOutput
 from .layout import (
     ALIASES,
     BOUND,
     CORE_PARAMS,
     CORE_STATES,
-    HOST_SIGNALS,
-    HOST_STATES,
     N_CORE,
     N_PARAM,
     NONFINITE,
     OK,
-    P_HOST,
     P_OBSTH,
     P_OBSX,
     S_DTH,
@@ -39,32 +35,37 @@ from .observer import observers
 from .params import Config
 from .registry import Law
 from .result import Result, SimulationError
+from .structures import Structure, get_structure
 
 __all__ = ["decode", "initial_state", "pack", "state_names"]
 
 _SLOT = {name: i for i, name in enumerate(CORE_PARAMS)}
 
 
-def pack(config: Config) -> np.ndarray:
-    """The core parameter vector of ``config`` (:data:`tora.layout.CORE_PARAMS`).
+def pack(config: Config, structure: Structure | str = "tora") -> np.ndarray:
+    """The parameter vector of ``config``: the core (:data:`tora.layout.CORE_PARAMS`), then
+    the structure's block (:meth:`tora.structures.Structure.vector`).
 
     Parameters
     ----------
     config : Config
         The run's config (``[model]``, or ``[plant]`` when it is absent, for the model block).
+    structure : Structure or str, optional
+        The structure run (default ``"tora"``, which has no block).
 
     Returns
     -------
     ndarray
-        One slot per name of :data:`tora.layout.CORE_PARAMS`.
+        One slot per name of :data:`tora.layout.CORE_PARAMS`, then the structure's.
     """
-    p = np.zeros(N_PARAM)
+    block = get_structure(structure).vector(config)
+    p = np.zeros(N_PARAM + block.size)
+    p[N_PARAM:] = block
     for table in ("plant", "disturbance", "differentiator", "noise"):
         for key, value in getattr(config, table).to_dict().items():
             p[_SLOT[f"{table}.{key}"]] = value
     for key, value in config.controller_model.to_dict().items():
         p[_SLOT[f"model.{key}"]] = value
-    p[P_HOST : P_HOST + 5] = host_vector(config)
     p[_SLOT["sim.u_max"]] = config.sim.u_max
     p[_SLOT["sim.state_bound"]] = config.sim.state_bound
     for offset, obs in zip((P_OBSX, P_OBSTH), observers(config), strict=True):
@@ -90,10 +91,13 @@ def state_names(law: Law) -> tuple[str, ...]:
     return (*CORE_STATES, *law.states)
 
 
-def initial_state(config: Config, law: Law, p_law: np.ndarray, n_host: int = 0) -> np.ndarray:
+def initial_state(
+    config: Config, law: Law, p_law: np.ndarray, structure: Structure | str = "tora"
+) -> np.ndarray:
     """Closed-loop initial state: plant from ``[initial]``, observer ``z(0) = 0``,
     differentiators at ``(w_hat(0), 0)`` (reading 1 of docs/readings.md), the law's states
-    from its ``init`` (zeros unless it says otherwise), then ``n_host`` host states at rest.
+    from its ``init`` (zeros unless it says otherwise), then the structure's
+    (:meth:`tora.structures.Structure.initial_states`, at rest unless it says otherwise).
 
     Parameters
     ----------
@@ -103,34 +107,36 @@ def initial_state(config: Config, law: Law, p_law: np.ndarray, n_host: int = 0) 
         The law run.
     p_law : ndarray
         The law's vector (:meth:`tora.registry.Law.vector`), for its ``init``.
-    n_host : int
-        Number of host states (0: the TORA alone).
+    structure : Structure or str, optional
+        The structure run (default ``"tora"``, which has no states of its own).
 
     Returns
     -------
     ndarray
         The closed-loop state at ``t = 0``.
     """
-    X0 = np.zeros(N_CORE + len(law.states) + n_host)
+    st = get_structure(structure)
+    X0 = np.zeros(N_CORE + len(law.states) + st.n_states)
     x = np.array(config.initial.as_tuple())
     X0[:4] = x
     obs_x, obs_th = observers(config)
     X0[S_DX] = obs_x.estimate(np.zeros(2), x[0])
     X0[S_DTH] = obs_th.estimate(np.zeros(2), x[2])
     X0[N_CORE : N_CORE + len(law.states)] = law.initial_states(config, p_law, X0[:N_CORE])
+    X0[N_CORE + len(law.states) :] = st.initial_states(config)
     return X0
 
 
-def logged_signals(law: Law, host: bool = False) -> tuple[str, ...]:
+def logged_signals(law: Law, structure: Structure | str = "tora") -> tuple[str, ...]:
     """Signals a run of ``law`` records: plant state, torque, disturbance, observer and
-    differentiator signals, the law's own signals and states, and on a host structure the
-    host's states and signals."""
+    differentiator signals, the law's own signals and states, then the structure's own
+    states and signals."""
     plant = ("x1", "x2", "x3", "x4")
     core = ("w_x", "w_theta", "w_hat_x", "w_hat_theta", "z_x1", "z_x2", "z_theta1", "z_theta2",
             "d_x0", "xi_x", "d_theta0", "xi_theta")  # fmt: skip
     u = () if law.two_inputs else ("u",)
-    host_names = (*HOST_STATES, *HOST_SIGNALS) if host else ()
-    return (*plant, *core, *u, *law.signals, *law.states, *host_names)
+    st = get_structure(structure)
+    return (*plant, *core, *u, *law.signals, *law.states, *st.states, *st.signals)
 
 
 def decode(out: BatchOutput, m: int, names: tuple[str, ...], meta: dict[str, Any]) -> Result:
@@ -173,6 +179,8 @@ def decode(out: BatchOutput, m: int, names: tuple[str, ...], meta: dict[str, Any
             signals[name] = out.Y[m, :n_valid, sig[col]].copy()
     meta = dict(meta)
     meta["status"] = "ok" if status == OK else STATUS_TEXT[status]
+    if out.n_accepted is not None:
+        meta["rk45_accepted_steps"] = int(out.n_accepted[m])
     meta["states"] = [n for n in names if ALIASES.get(n, n) in columns]
     res = Result(out.t[:n_valid].copy(), signals, meta)
     if status != OK:

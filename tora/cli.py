@@ -32,6 +32,7 @@ from . import fmt
 from .params import ConfigError, apply_sets, describe_config, load_config
 from .result import UNITS, SimulationError, write_atomic
 from .scenarios import SCENARIOS, run_scenario, scenario
+from .structures import get_structure
 
 EXIT_OK = 0
 EXIT_DIVERGED = 1
@@ -191,21 +192,6 @@ def _config(args: argparse.Namespace):
     return apply_sets(load_config(args.config), args.set)
 
 
-def _user_tables(args: argparse.Namespace) -> dict[str, dict]:
-    """What the user set (the config file's tables, then ``--set``), to apply over a
-    scenario's own tables: a scenario defines defaults, the user's values win."""
-    from .params import parse_set, read_toml
-
-    tables: dict[str, dict] = {}
-    if getattr(args, "config", None):
-        for table, values in read_toml(Path(args.config), "config").items():
-            tables.setdefault(table, {}).update(values)
-    for item in getattr(args, "set", None) or ():
-        table, key, value = parse_set(item)
-        tables.setdefault(table, {})[key] = value
-    return tables
-
-
 def _law_params(args: argparse.Namespace) -> dict[str, float] | None:
     if not args.law_param:
         return None
@@ -260,13 +246,13 @@ def _write(path: Path, write) -> None:
         raise ConfigError(f"--out {str(path)!r}: cannot write: {exc.strerror or exc}") from None
 
 
-def _prepare(name: str, cfg, law: str | None = None, law_params: dict | None = None, user=None):
+def _prepare(name: str, cfg, law: str | None = None, law_params: dict | None = None):
     """Resolve a run before it starts: scenario, law, law parameters and designs (LQR)."""
     from .scenarios import prepare
 
     scenario(name)  # unknown scenario: one line
     with _design_guard(f"scenario {name!r}" + (f", law {law!r}" if law else "")):
-        pr = prepare(name, cfg, law, law_params, **(user or {}))
+        pr = prepare(name, cfg, law, law_params)
     if pr.law.name == "lqr":  # its vector is (K1..K4, u_max): the gain must be finite
         if not np.all(np.isfinite(pr.p_law[:-1])):
             raise ConfigError(
@@ -276,7 +262,7 @@ def _prepare(name: str, cfg, law: str | None = None, law_params: dict | None = N
 
 
 def _run(name: str, cfg, args: argparse.Namespace, law_params: dict | None):
-    return run_scenario(name, cfg, law=args.law, law_params=law_params, **_user_tables(args))
+    return run_scenario(name, cfg, law=args.law, law_params=law_params)
 
 
 # --- commands ------------------------------------------------------------------------------
@@ -309,7 +295,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     cfg = _config(args)
     out = _check_out(args.out, SIMULATE_SUFFIXES) if args.out is not None else None
     law_params = _law_params(args)
-    _prepare(args.name, cfg, args.law, law_params, _user_tables(args))
+    _prepare(args.name, cfg, args.law, law_params)
     try:
         res = _run(args.name, cfg, args, law_params)
     except SimulationError as exc:
@@ -338,12 +324,12 @@ def _cmd_metrics(args: argparse.Namespace) -> int:
 
     cfg = _config(args)
     law_params = _law_params(args)
-    pr = _prepare(args.name, cfg, args.law, law_params, _user_tables(args))
+    pr = _prepare(args.name, cfg, args.law, law_params)
     try:
         res = _run(args.name, cfg, args, law_params)
         m = metrics(res)
-        if pr.scenario.host:  # the floating-wind metrics, against the locked reference
-            m.update(_host_metrics(res, pr, cfg, args))
+        if get_structure(pr.scenario.structure).metrics is not None:
+            m.update(_structure_metrics(res, pr, cfg))
     except SimulationError as exc:
         m = diverged_metrics(exc)
     if args.law:
@@ -356,16 +342,23 @@ def _cmd_metrics(args: argparse.Namespace) -> int:
     return 0
 
 
-def _host_metrics(res, pr, cfg, args: argparse.Namespace) -> dict:
-    from . import fowt
+def _structure_metrics(res, pr, cfg) -> dict:
+    """The structure's own metrics (:attr:`tora.structures.Structure.metrics`), against the
+    scenario's reference run at the same config (a scenario that is its own reference reuses
+    its run)."""
     from .params import Config
 
-    if pr.scenario.name == "fowt-locked" and not args.law:
-        ref = res  # its own reference
-    else:
-        ref = run_scenario("fowt-locked", cfg, progress=False, **_user_tables(args))
-    ref_rms = fowt.metrics(ref, Config.from_dict(ref.meta["config"]))["host_rms"]
-    return fowt.metrics(res, pr.config, ref_rms)
+    sc = pr.scenario
+    st = get_structure(sc.structure)
+    reference = None
+    if sc.reference is not None:
+        if sc.reference == sc.name and pr.law.name == sc.law:
+            ref = res
+        else:
+            ref = run_scenario(sc.reference, cfg, progress=False)
+        ref_st = get_structure(scenario(sc.reference).structure)
+        reference = ref_st.metrics(ref, Config.from_dict(ref.meta["config"]))
+    return st.metrics(res, pr.config, reference)
 
 
 def _signal_list(text: str) -> list[str]:
@@ -375,26 +368,37 @@ def _signal_list(text: str) -> list[str]:
     return names
 
 
-def _cmd_plot(args: argparse.Namespace) -> int:
-    from .bridge import logged_signals
+def _plottable(res) -> list[str]:
+    """The signals of a run that ``tora plot`` draws: every one it recorded, and ``theta``."""
+    names = [n for n in res.names if n != "t"]
+    return [*names, "theta"] if "x3" in res and "theta" not in res else names
 
+
+def _check_signals(names: list[str], res, name: str, law: str) -> None:
+    available = _plottable(res)
+    for s in names:
+        if s not in available:
+            raise ConfigError(
+                f"--signals: unknown signal {s!r} for {name} (law {law}); "
+                f"available: {', '.join(available)}"
+            )
+
+
+def _cmd_plot(args: argparse.Namespace) -> int:
     cfg = _config(args)
     names = _signal_list(args.signals)
     out = _check_out(args.out, PLOT_SUFFIXES)
     law_params = _law_params(args)
-    pr = _prepare(args.name, cfg, args.law, law_params, _user_tables(args))
-    available = [*logged_signals(pr.law), "theta"]
-    for s in names:
-        if s not in available:
-            raise ConfigError(
-                f"--signals: unknown signal {s!r} for {args.name} (law {pr.law.name}); "
-                f"available: {', '.join(available)}"
-            )
+    pr = _prepare(args.name, cfg, args.law, law_params)
+    # the names come from the run itself: a structure (a host) records signals of its own
     try:
         res = _run(args.name, cfg, args, law_params)
     except SimulationError as exc:
+        if exc.result is not None:  # a bad name is bad input even when the run stopped
+            _check_signals(names, exc.result, args.name, pr.law.name)
         print(f"tora: {_one_line(exc)}", file=sys.stderr)
         return EXIT_DIVERGED
+    _check_signals(names, res, args.name, pr.law.name)
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 

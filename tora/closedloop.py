@@ -47,24 +47,33 @@ from .observer import disturbance
 from .params import Config, ConfigError
 from .registry import Law
 from .result import Result, SimulationError
-from .scenarios import apply_overrides, prepare, scenario
+from .scenarios import Prepared, apply_overrides, prepare, scenario
+from .structures import Structure, get_structure
 
 if TYPE_CHECKING:  # python-control takes ~2 s to import: only where needed
     import control as ct
 
-__all__ = ["closed_loop_nlsys", "disturbance_input", "initial_state", "output_names"]
+__all__ = [
+    "closed_loop_nlsys",
+    "disturbance_input",
+    "initial_state",
+    "input_signals",
+    "output_names",
+]
 
 _PLANT = ("x1", "x2", "x3", "x4")
 
 
-def output_names(law: Law) -> tuple[str, ...]:
+def output_names(law: Law, structure: Structure | str = "tora") -> tuple[str, ...]:
     """Outputs of the closed loop of ``law``: ``x1..x4``, ``u`` (one-torque laws),
-    ``w_hat_x``, ``w_hat_theta``, then the law's own signals.
+    ``w_hat_x``, ``w_hat_theta``, the law's own signals, then the structure's.
 
     Parameters
     ----------
     law : Law
         A registered law.
+    structure : Structure or str, optional
+        The structure (default ``"tora"``, which has no signals of its own).
 
     Returns
     -------
@@ -72,14 +81,15 @@ def output_names(law: Law) -> tuple[str, ...]:
         The output names, in order.
     """
     u = () if law.two_inputs else ("u",)
-    return (*_PLANT, *u, "w_hat_x", "w_hat_theta", *law.signals)
+    own = get_structure(structure).signals
+    return (*_PLANT, *u, "w_hat_x", "w_hat_theta", *law.signals, *own)
 
 
 def _output_rows(k: Kernel) -> np.ndarray:
     """Where each non-state output sits in the kernel's signal vector ``Y``."""
     sig = {n: i for i, n in enumerate(k.signal_names)}
     assert sig["u"] == Y_U and sig["w_hat_x"] == Y_WHX and sig["w_hat_theta"] == Y_WHTH
-    return np.array([sig[n] for n in output_names(k.law)[4:]], dtype=np.int64)
+    return np.array([sig[n] for n in output_names(k.law, k.structure)[4:]], dtype=np.int64)
 
 
 def closed_loop_nlsys(
@@ -112,13 +122,18 @@ def closed_loop_nlsys(
         States: :attr:`tora.kernel.Kernel.state_names`, i.e. ``x1, x2, x3, x4`` (m, m/s,
         rad, rad/s), the observer states ``z_x1, z_x2`` (m/s), ``z_theta1, z_theta2``
         (rad/s), the differentiator states ``d_x0, d_x1`` (m/s, m/s^2), ``d_theta0,
-        d_theta1`` (rad/s, rad/s^2), then the law's own states (e.g. ``int_x1`` m s,
-        ``int_x3`` rad s). Inputs: the true disturbances ``w_x`` (m/s) and ``w_theta``
-        (rad/s) of eqs. (3)/(4) (:func:`disturbance_input`). Outputs
-        (:func:`output_names`): ``x1..x4``, the torque ``u`` (N m, after the ``u_max``
-        clip; absent for the two-input ``separate`` law, whose torques are its signals
-        ``u_x``, ``u_theta``), the observer estimates ``w_hat_x`` (m/s), ``w_hat_theta``
-        (rad/s), then the law's signals (e.g. ``sigma_x``, ``sigma_theta``, ``sigma_T``).
+        d_theta1`` (rad/s, rad/s^2), the law's own states (e.g. ``int_x1`` m s,
+        ``int_x3`` rad s), then the structure's (``X``, ``X_dot`` on a host). Inputs: the
+        true disturbances ``w_x`` (m/s) and ``w_theta`` (rad/s) of eqs. (3)/(4), then the
+        structure's inputs (the wave force ``F``, N, on a host): :func:`input_signals`.
+        Outputs (:func:`output_names`): ``x1..x4``, the torque ``u`` (N m, after the
+        ``u_max`` clip; absent for the two-input ``separate`` law, whose torques are its
+        signals ``u_x``, ``u_theta``), the observer estimates ``w_hat_x`` (m/s),
+        ``w_hat_theta`` (rad/s), the law's signals (e.g. ``sigma_x``, ``sigma_T``), then
+        the structure's (``F``, ``a_host``). python-control's ``params`` (in
+        ``ct.input_output_response(..., params=...)``) are honoured: ``{"TABLE.KEY":
+        value}`` reruns the scenario's resolution with that value (designs included); any
+        other key raises :class:`ConfigError`.
 
     Raises
     ------
@@ -152,26 +167,40 @@ def closed_loop_nlsys(
             f"closed_loop_nlsys({name!r}): [noise] is ignored, the loop measures the exact state",
             stacklevel=2,
         )
-    k = kernel(pr.law)
-    P = np.ascontiguousarray(pr.p, dtype=float)
-    L = np.ascontiguousarray(pr.p_law, dtype=float)
-    if L.size == 0:  # numba needs a non-empty vector, as in tora.kernel.simulate_batch
-        L = np.zeros(1)
+    st = get_structure(pr.scenario.structure)
+    k = kernel(pr.law, st)
+    n_in = len(st.inputs)
     nz = np.zeros(4)
     rows = _output_rows(k)
-    bound = float(P[P_BOUND])
     states = k.state_names
     meta = {"scenario": pr.scenario.name, "law": pr.law.name, "states": list(states)}
+    vectors: dict[tuple, tuple[np.ndarray, np.ndarray, float]] = {}
 
-    def evaluate(t: float, x: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def arrays(params: Mapping[str, Any] | None) -> tuple[np.ndarray, np.ndarray, float]:
+        """``(P, L, bound)`` of the run, or of the run with python-control's ``params``
+        (``{"plant.m_e": 0.2}``: any ``TABLE.KEY`` of the config, the designs redone)."""
+        key = tuple(sorted((params or {}).items()))
+        if key not in vectors:
+            run = pr if not key else _with_params(pr, name, config, law, law_params, overrides,
+                                                  dict(key))  # fmt: skip
+            P = np.ascontiguousarray(run.p, dtype=float)
+            L = np.ascontiguousarray(run.p_law, dtype=float)
+            if L.size == 0:  # numba needs a non-empty vector, as in tora.kernel.simulate_batch
+                L = np.zeros(1)
+            vectors[key] = (P, L, float(P[P_BOUND]))
+        return vectors[key]
+
+    def evaluate(t: float, x: np.ndarray, u: np.ndarray, params) -> tuple[np.ndarray, np.ndarray]:
+        P, L, bound = arrays(params)
         X = np.ascontiguousarray(x, dtype=float)
+        F = np.ascontiguousarray(u[2:], dtype=float) if n_in else np.zeros(1)
         status = OK
         if not np.all(np.isfinite(X)):
             status = NONFINITE
         elif np.any(np.abs(X[:4]) > bound):
             status = BOUND
         else:
-            dX, Y, status = k.rhs(float(t), X, float(u[0]), float(u[1]), P, L, nz, 0.0)
+            dX, Y, status = k.rhs(float(t), X, float(u[0]), float(u[1]), P, L, nz, F)
         if status != OK:
             reason = f"law {pr.law.name!r}: {STATUS_TEXT[int(status)]}"
             sample = Result(
@@ -183,20 +212,39 @@ def closed_loop_nlsys(
         return dX, Y
 
     def update(t, x, u, params):
-        return evaluate(t, x, u)[0]
+        return evaluate(t, x, u, params)[0]
 
     def output(t, x, u, params):
-        Y = evaluate(t, x, u)[1]
+        Y = evaluate(t, x, u, params)[1]
         return np.concatenate((x[:4], Y[rows]))
 
+    arrays(None)  # the run's own vectors, checked now
     return ct.nlsys(
         update,
         output,
         states=list(states),
-        inputs=["w_x", "w_theta"],
-        outputs=list(output_names(pr.law)),
+        inputs=["w_x", "w_theta", *st.inputs],
+        outputs=list(output_names(pr.law, st)),
         name=name,
     )
+
+
+def _with_params(pr: Prepared, name, config, law, law_params, overrides, params) -> Prepared:
+    """The scenario prepared again with python-control's ``params`` as ``TABLE.KEY`` overrides
+    (a one-line :class:`ConfigError` for a key that is not one)."""
+    tables: dict[str, dict[str, Any]] = {}
+    for key, value in params.items():
+        table, dot, field = str(key).partition(".")
+        if not dot:
+            raise ConfigError(
+                f"closed_loop_nlsys({name!r}): params key {key!r}: must be TABLE.KEY "
+                "(e.g. 'plant.m_e'), a value of the config"
+            )
+        tables.setdefault(table, {})[field] = value
+    merged = dict(overrides)
+    for table, values in tables.items():
+        merged[table] = {**merged.get(table, {}), **values}
+    return prepare(name, config, law, law_params, **merged)
 
 
 def initial_state(
@@ -279,3 +327,48 @@ def disturbance_input(
             raise ConfigError(f"disturbance_input: t[{i}] = {ti!r} is not finite")
         w[0, i], w[1, i] = disturbance(ti, P)
     return w
+
+
+def input_signals(
+    name: str,
+    t: np.ndarray,
+    config: Config | Mapping[str, Any] | None = None,
+    **overrides: Any,
+) -> np.ndarray:
+    """Every input of :func:`closed_loop_nlsys` of scenario ``name`` on the time grid ``t``:
+    the disturbance (:func:`disturbance_input`), then the structure's inputs.
+
+    The structure's inputs come from the table the simulator reads (at ``t = i dt / 2``
+    with the scenario's ``[sim] dt`` up to ``t_final``), interpolated linearly.
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`tora.SCENARIOS`.
+    t : array_like (n,)
+        Times (s), within ``[0, t_final]``.
+    config : Config or dict, optional
+        Base configuration, as in :func:`tora.run_scenario`.
+    **overrides
+        Keyword overrides, as in :func:`tora.run_scenario`.
+
+    Returns
+    -------
+    ndarray (2 + n_inputs, n)
+        Rows ``w_x`` (m/s), ``w_theta`` (rad/s), then each structure input (N).
+    """
+    w = disturbance_input(name, t, config, **overrides)
+    pr = prepare(name, config, **overrides)
+    st = get_structure(pr.scenario.structure)
+    if not st.inputs:
+        return w
+    t = np.asarray(t, dtype=float).reshape(-1)
+    sim = pr.config.sim
+    grid = np.arange(2 * sim.n_steps + 1) * (sim.dt / 2)
+    table = pr.F.reshape(grid.size, len(st.inputs))
+    if t.size and (t.min() < 0.0 or t.max() > grid[-1] * (1 + 1e-12)):
+        raise ConfigError(
+            f"input_signals({name!r}): t must lie in [0, t_final = {grid[-1]:g} s]"
+        )
+    rows = [np.interp(t, grid, table[:, j]) for j in range(len(st.inputs))]
+    return np.vstack([w, *rows])

@@ -15,32 +15,33 @@ What is the paper's and what is ours:
 Every active controller gets the same torque budget, ``[baselines] lqr_u_max`` (the peak
 torque of the paper's law in its own scenario), as ``[sim] u_max``. The vibration and
 fatigue metrics are :func:`tora.fatigue.host_metrics`, computed after a start-up window
-:data:`T_SKIP`.
+:data:`T_SKIP`; :func:`power_flow` splits the wave's mean power between the host and the
+cart.
 """
 
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
-from .fatigue import host_metrics
+from .host import T_SKIP, run_metrics
 from .jit import njit
 from .layout import (
+    C_MEASURED,
     C_MODEL,
-    C_VH,
     C_X1,
     C_X2,
     C_X3,
     C_X4,
-    C_XH,
     PLANT_I,
     PLANT_KX,
     PLANT_L,
     PLANT_ME,
     PLANT_MX,
 )
+from .metrics import rms
 from .params import Config
 from .registry import register_law
 
@@ -49,6 +50,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "T_SKIP",
+    "PowerFlow",
     "absorber_law",
     "den_hartog",
     "den_hartog_check",
@@ -56,10 +58,10 @@ __all__ = [
     "host_lqr_law",
     "mass_ratio",
     "metrics",
+    "power_flow",
     "tmd_tuning",
 ]
 
-T_SKIP = 20.0  # s (model scale, ~110 s full scale): the start-up transient left out of the metrics
 LQR_X_MAX = 1e-3  # m: Bryson's acceptable host displacement (the locked host's RMS order)
 ROTOR_CENTRING = 2.0  # rad/s: the absorber's slow pull of the rotor back to theta = 0
 SWING_MAX = 0.5  # rad: the absorber's largest planned rotor swing (cos 0.5 = 0.88)
@@ -229,7 +231,7 @@ def host_lqr_law(t, y, p):
     """
     return -(
         p[0] * y[C_X1] + p[1] * y[C_X2] + p[2] * y[C_X3] + p[3] * y[C_X4]
-        + p[4] * y[C_XH] + p[5] * y[C_VH]
+        + p[4] * y[C_MEASURED] + p[5] * y[C_MEASURED + 1]
     )  # fmt: skip
 
 
@@ -328,14 +330,58 @@ def metrics(result: Result, config: Config, ref_rms: float | None = None) -> dic
     dict
         :func:`tora.fatigue.host_metrics`, plus ``t_skip`` (s).
     """
-    t = result.t
-    keep = t >= min(T_SKIP, 0.5 * t[-1]) - 1e-12
-    s = result.signals
-    n = keep.sum()
-    u = s["u"][keep] if "u" in s else np.zeros(n)
-    out = host_metrics(
-        t[keep], s["X"][keep], s["X_dot"][keep], s["a_host"][keep],
-        config.host.K_h * s["X"][keep], u, s["x1"][keep], s["x4"][keep], ref_rms=ref_rms,
-    )  # fmt: skip
-    out["t_skip"] = float(t[keep][0])
-    return out
+    return run_metrics(result, config, None if ref_rms is None else {"host_rms": ref_rms})
+
+
+class PowerFlow(NamedTuple):
+    """The mean powers between the waves, the host and the cart, and the cart's stroke.
+
+    Attributes
+    ----------
+    wave : float
+        ``<F X'>``: the wave force's mean power into the host, W.
+    cart : float
+        ``-<(k x1 + c_x x2) X'>``: the mean power the cart takes from the host through its
+        spring ``k`` and damper ``c_x`` (:func:`tora.host.host_vector`), W.
+    stroke_rms : float
+        The RMS of the cart's position relative to the nacelle, ``x1``, m.
+    """
+
+    wave: float
+    cart: float
+    stroke_rms: float
+
+
+def power_flow(result: Result, config: Config | None = None, t_skip: float = T_SKIP) -> PowerFlow:
+    """Where the wave's power goes: the mean powers of a run on a host after ``t_skip``.
+
+    The host's row of the coupled model (:mod:`tora.host`), ``M_h X'' = F - K_h X - c_h X'
+    + k x1 + c_x x2``, times ``X'`` gives ``d/dt (M_h X'^2 / 2 + K_h X^2 / 2) = F X' - c_h
+    X'^2 + (k x1 + c_x x2) X'``: the waves put ``F X'`` into the host, its own damper takes
+    ``c_h X'^2`` and the cart ``-(k x1 + c_x x2) X'``. The means are over the output
+    samples with ``t >= t_skip``.
+
+    Parameters
+    ----------
+    result : Result
+        A run on a host structure (signals ``F``, ``X_dot``, ``x1``, ``x2``).
+    config : Config, optional
+        The run's config (``[host]`` and ``[plant]`` give ``k`` and ``c_x``); default: the
+        one in ``result.meta["config"]``.
+    t_skip : float, optional
+        Start of the window, s (default :data:`T_SKIP`: the start-up transient left out).
+
+    Returns
+    -------
+    PowerFlow
+        ``(wave, cart, stroke_rms)``: W, W, m.
+    """
+    from .host import H_CX, H_KX, host_vector
+
+    cfg = config if config is not None else Config.from_dict(result.meta["config"])
+    hv = host_vector(cfg)  # the run's own spring and damper
+    keep = result.t >= t_skip
+    V = result["X_dot"][keep]
+    wave = float(np.mean(result["F"][keep] * V))
+    cart = float(-np.mean((hv[H_KX] * result["x1"][keep] + hv[H_CX] * result["x2"][keep]) * V))
+    return PowerFlow(wave, cart, rms(result["x1"][keep]))

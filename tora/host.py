@@ -27,21 +27,56 @@ alone carries ``M_h + m``.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .fatigue import host_metrics
 from .jit import njit
-from .layout import N_PARAM, P_HOST, P_PLANT, PLANT_I, PLANT_L, PLANT_ME, PLANT_MX
+from .layout import (
+    N_PARAM,
+    P_PLANT,
+    P_STRUCTURE,
+    PLANT_I,
+    PLANT_L,
+    PLANT_ME,
+    PLANT_MX,
+    S_X1,
+    S_X2,
+    S_X3,
+    S_X4,
+)
 from .params import Config
+from .structures import register_structure
+from .waves import host_force, validate_force
 
 if TYPE_CHECKING:
     import control as ct
 
-__all__ = ["accelerations", "energy", "host_damping", "host_vector", "nlsys", "power_balance"]
+    from .result import Result
 
-# slots of the host block in the core parameter vector
-H_MH, H_KH, H_CH, H_CX, H_KX = 0, 1, 2, 3, 4
+__all__ = [
+    "HOST_PARAMS",
+    "HOST_SIGNALS",
+    "HOST_STATES",
+    "T_SKIP",
+    "accelerations",
+    "energy",
+    "host_damping",
+    "host_vector",
+    "nlsys",
+    "power_balance",
+    "run_metrics",
+]
+
+HOST_STATES = ("X", "X_dot")  # nacelle displacement (m) and velocity (m/s)
+HOST_SIGNALS = ("F", "a_host")  # wave force on the host (N), nacelle acceleration (m/s^2)
+HOST_UNITS = {"X": "m", "X_dot": "m/s", "F": "N", "a_host": "m/s^2"}
+# the structure's parameter block (host_vector), at tora.layout.P_STRUCTURE
+HOST_PARAMS = ("M_h", "K_h", "c_h", "c_x", "k", "lock_cart", "lock_rotor")
+H_MH, H_KH, H_CH, H_CX, H_KX, H_LOCK_CART, H_LOCK_ROTOR = range(len(HOST_PARAMS))
+P_HOST = P_STRUCTURE
+T_SKIP = 20.0  # s (model scale, ~110 s full scale): the start-up transient left out of the metrics
 
 
 def host_damping(M_h: float, K_h: float, zeta_h: float) -> float:
@@ -97,8 +132,8 @@ def accelerations(Xh, Vh, x1, x2, x3, x4, u, F, p, lock_cart, lock_rotor):
     u, F : float
         Torque (N m) and wave force on the host (N).
     p : ndarray
-        Core parameter vector: the TORA at :data:`tora.layout.P_PLANT`, the host block
-        (:func:`host_vector`) at :data:`tora.layout.P_HOST`.
+        Parameter vector: the TORA at :data:`tora.layout.P_PLANT`, the host block
+        (:func:`host_vector`) at :data:`tora.layout.P_STRUCTURE`.
     lock_cart, lock_rotor : bool
         Cart and rotor fixed to the nacelle (reference), rotor fixed (passive TMD).
 
@@ -181,8 +216,8 @@ def power_balance(q: np.ndarray, u: np.ndarray, F: np.ndarray, config: Config | 
 
 
 def core_vector(config: Config) -> np.ndarray:
-    """A core parameter vector holding only the blocks :func:`accelerations` reads."""
-    p = np.zeros(N_PARAM)
+    """A parameter vector holding only the blocks :func:`accelerations` reads."""
+    p = np.zeros(N_PARAM + len(HOST_PARAMS))
     pl = config.plant
     p[P_PLANT : P_PLANT + 5] = [pl.m_e, pl.M_x, pl.k_x, pl.I, pl.l]
     p[P_HOST : P_HOST + 5] = host_vector(config)
@@ -233,3 +268,90 @@ def nlsys(
 
         states = ["x1", "x2", "x3", "x4", "X", "X_dot"]
     return ct.nlsys(update, None, states=states, inputs=["u", "F"], outputs=states, name=name)
+
+
+# --- the structures: the TORA in the nacelle, free, rotor locked, all locked ---------------
+@njit
+def host_dynamics(t, X, o, u_c, u_r, w_x, w_th, F, f, P, dX, Y, g):
+    """:func:`accelerations` on the closed-loop state (:mod:`tora.structures`): the TORA's
+    states, then ``X, X_dot`` at ``o``; signals ``F`` (N) and ``a_host`` (m/s^2) at ``g``.
+    The locks are the last two slots of the block (:func:`host_block`)."""
+    lock_cart = P[P_HOST + H_LOCK_CART] != 0.0
+    lock_rotor = P[P_HOST + H_LOCK_ROTOR] != 0.0
+    ddX, ddx, ddth = accelerations(
+        X[o], X[o + 1], X[S_X1], X[S_X2], X[S_X3], X[S_X4], u_r, F[f], P,
+        lock_cart, lock_rotor,
+    )  # fmt: skip
+    dX[S_X1], dX[S_X2], dX[S_X3], dX[S_X4] = 0.0, 0.0, 0.0, 0.0
+    if not lock_cart:
+        dX[S_X1], dX[S_X2] = X[S_X2] + w_x, ddx
+        if not lock_rotor:
+            dX[S_X3], dX[S_X4] = X[S_X4] + w_th, ddth
+    dX[o], dX[o + 1] = X[o + 1], ddX
+    Y[g], Y[g + 1] = F[f], ddX
+
+
+def host_block(lock_cart: bool, lock_rotor: bool):
+    """``pack(config)`` of one locked variant: :func:`host_vector` then the two locks."""
+
+    def pack(config: Config) -> np.ndarray:
+        return np.concatenate((host_vector(config), [float(lock_cart), float(lock_rotor)]))
+
+    return pack
+
+
+def _force(config: Config) -> np.ndarray:
+    return host_force(config, config.sim.n_steps, config.sim.dt)
+
+
+def run_metrics(
+    result: Result, config: Config, reference: dict[str, Any] | None = None
+) -> dict[str, Any]:
+    """The floating-wind metrics of a run on a host structure, after :data:`T_SKIP` (or
+    after half the run, if it is shorter than twice that).
+
+    Parameters
+    ----------
+    result : Result
+        A run on a host structure (signals ``X``, ``X_dot``, ``a_host``).
+    config : Config
+        Its effective config (``K_h`` for the restoring force).
+    reference : dict, optional
+        The metrics of the scenario's reference run (``fowt-locked`` at the same sea
+        state): its ``host_rms`` (m) gives ``host_reduction``.
+
+    Returns
+    -------
+    dict
+        :func:`tora.fatigue.host_metrics`, plus ``t_skip`` (s).
+    """
+    t = result.t
+    keep = t >= min(T_SKIP, 0.5 * t[-1]) - 1e-12
+    s = result.signals
+    n = keep.sum()
+    u = s["u"][keep] if "u" in s else np.zeros(n)
+    ref_rms = None
+    if reference is not None and not reference.get("diverged"):
+        ref_rms = reference.get("host_rms")
+    out = host_metrics(
+        t[keep], s["X"][keep], s["X_dot"][keep], s["a_host"][keep],
+        config.host.K_h * s["X"][keep], u, s["x1"][keep], s["x4"][keep], ref_rms=ref_rms,
+    )  # fmt: skip
+    out["t_skip"] = float(t[keep][0])
+    return out
+
+
+for _name, _lock_cart, _lock_rotor, _title in (
+    ("host", False, False, "the TORA in the nacelle of a one-mode host"),
+    ("host-tmd", False, True, "the cart in the nacelle, rotor locked (a passive TMD)"),
+    ("host-locked", True, True, "the host alone, cart and rotor locked to the nacelle"),
+):
+    register_structure(
+        _name, host_dynamics,
+        states=HOST_STATES, signals=HOST_SIGNALS, units=HOST_UNITS,
+        params=HOST_PARAMS, pack=host_block(_lock_cart, _lock_rotor),
+        inputs=("F",), forces=_force, check_forces=validate_force,
+        measured=HOST_STATES, metrics=run_metrics,
+        locked=(("x1", "x2") if _lock_cart else ()) + (("x3", "x4") if _lock_rotor else ()),
+        title=_title,
+    )  # fmt: skip

@@ -53,26 +53,23 @@ import numpy as np
 from numba import types as nbtypes
 from numba.extending import intrinsic
 
-from .host import accelerations
 from .jit import cached_kernel, function_key
 from .layout import (
     BAD_TORQUE,
     BOUND,
     C_DWHTH,
     C_DWHX,
+    C_MEASURED,
     C_MODEL,
-    C_VH,
     C_WHTH,
     C_WHX,
     C_X1,
-    C_XH,
     CORE_SIGNALS,
     CORE_STATES,
-    HOST_SIGNALS,
-    HOST_STATES,
     N_CONTROLLER_INPUT,
     N_CORE,
     N_CORE_SIGNAL,
+    N_PARAM,
     N_PLANT,
     NONFINITE,
     OK,
@@ -107,8 +104,9 @@ from .observer import disturbance, exo_observer_estimate, exo_observer_rhs, leva
 from .params import ConfigError, Sim
 from .plant import plant_rhs
 from .registry import Law, get_law
+from .structures import STRUCTURES, Structure, get_structure
 
-__all__ = ["RUNNING", "BatchOutput", "Kernel", "kernel", "simulate_batch"]
+__all__ = ["METHODS", "RUNNING", "BatchOutput", "Kernel", "kernel", "simulate_batch"]
 
 RUNNING = -1  # status of a trajectory that has not finished
 
@@ -131,6 +129,14 @@ _D = np.array(
         -1453857185 / 822651844, 69997945 / 29380423,
     ]
 )  # fmt: skip
+# The classical RK4 tableau (Kutta 1901): nodes c, one coefficient a[s, s-1] = c[s] per
+# row, weights b = _RK4_B / _RK4_DEN (integers over 6: the sum rounds as the textbook's
+# dt / 6 (k1 + 2 k2 + 2 k3 + k4)). _RK4_HALF[s] is the node in half steps, the row of a
+# force table tabulated at t = i dt / 2.
+_RK4_C = np.array([0.0, 0.5, 0.5, 1.0])
+_RK4_B = np.array([1.0, 2.0, 2.0, 1.0])
+_RK4_DEN = 6.0
+_RK4_HALF = np.array([0, 1, 1, 2], dtype=np.int64)
 METHODS = ("rk4", "rk45")
 _CHUNK_SECONDS = 0.2  # wall time of one round of chunks: Ctrl-C latency, progress rate
 
@@ -168,8 +174,15 @@ def _compilers(tag: str):
     return inline, plain
 
 
+def structure_key(structure: Structure) -> str:
+    """What a kernel takes from a structure: its names and its compiled dynamics' code."""
+    s = structure
+    names = (s.name, s.states, s.signals, s.inputs, s.measured, s.params)
+    return f"{names}:{function_key(s.dynamics)}"
+
+
 def _tag(law: Law, structure: Structure) -> str:
-    key = f"{law.form}:{structure}:{law.states}:{law.signals}:{function_key(law.fn)}"
+    key = f"{law.form}:{structure_key(structure)}:{law.states}:{law.signals}:{function_key(law.fn)}"
     return hashlib.sha256(key.encode()).hexdigest()[:12]
 
 
@@ -226,56 +239,27 @@ def _full_form(law: Law, tag: str):
     return python
 
 
-@dataclass(frozen=True)
-class Structure:
-    """What the TORA is mounted on: the ground (the paper) or a host mode (:mod:`tora.host`).
-
-    ``lock_cart``/``lock_rotor`` fix the cart and the rotor to the nacelle (the locked
-    reference, the passive TMD with its rotor locked).
-    """
-
-    name: str
-    host: bool = False
-    lock_cart: bool = False
-    lock_rotor: bool = False
-
-    @property
-    def states(self) -> tuple[str, ...]:
-        return HOST_STATES if self.host else ()
-
-    @property
-    def signals(self) -> tuple[str, ...]:
-        return HOST_SIGNALS if self.host else ()
-
-
-STRUCTURES = {
-    s.name: s
-    for s in (
-        Structure("tora"),
-        Structure("host", host=True),
-        Structure("host-tmd", host=True, lock_rotor=True),
-        Structure("host-locked", host=True, lock_cart=True, lock_rotor=True),
-    )
-}
-
-
-def _build(law: Law, structure: Structure = STRUCTURES["tora"]):
+def _build(law: Law, structure: Structure):
     """Compile-ready functions of one law on one structure: the right-hand side and the
-    chunked RK4 batch."""
+    chunked batch (RK4 or Dormand-Prince)."""
     tag = _tag(law, structure)
     law_fn = _full_form(law, tag)
+    dynamics = structure.dynamics
     _njit_closure, _njit = _compilers(tag)
     n_law = len(law.states)
-    has_host, lock_cart, lock_rotor = structure.host, structure.lock_cart, structure.lock_rotor
-    h0 = N_CORE + n_law  # the host's states follow the law's
-    n_state = N_CORE + n_law + len(structure.states)
-    y0 = N_CORE_SIGNAL + len(law.signals)  # the host's signals follow the law's
-    n_signal = y0 + len(structure.signals)
+    s0 = N_CORE + n_law  # the structure's own states follow the law's
+    n_state = s0 + structure.n_states
+    g0 = N_CORE_SIGNAL + len(law.signals)  # the structure's signals follow the law's
+    n_signal = g0 + len(structure.signals)
+    n_in = len(structure.inputs)  # inputs per evaluation in the force table
+    n_meas = len(structure.measured)
+    meas = np.array([structure.states.index(m) for m in structure.measured] or [0], np.int64)
+    n_y = N_CONTROLLER_INPUT + n_meas
 
     @_njit_closure
-    def rhs(t, X, w_x, w_th, F, P, L, nz, noisy, dX, Y, y):
+    def rhs(t, X, w_x, w_th, F, f, P, L, nz, noisy, dX, Y, y):
         """The closed loop: ``dX`` and the signals ``Y`` at ``(t, X)`` under the true ``w``
-        and, on a host structure, the wave force ``F`` (N).
+        and the structure's inputs ``F[f:f + n_in]``.
 
         ``nz`` is the measurement noise held for this evaluation; ``y`` the law's input
         vector, whose ``[model]`` slots the caller has filled (:func:`fill_model`). Returns
@@ -292,8 +276,8 @@ def _build(law: Law, structure: Structure = STRUCTURES["tora"]):
         y[C_X1], y[C_X1 + 1], y[C_X1 + 2], y[C_X1 + 3] = m1, m2, m3, m4
         y[C_WHX], y[C_WHTH] = w_hat_x, w_hat_th
         y[C_DWHX], y[C_DWHTH] = X[S_DX + 1], X[S_DTH + 1]
-        if has_host:
-            y[C_XH], y[C_VH] = X[h0], X[h0 + 1]
+        for i in range(n_meas):
+            y[C_MEASURED + i] = X[s0 + meas[i]]
         u_c, u_r, status = law_fn(t, y, L, X, dX, Y)
         if status == OK and not (math.isfinite(u_c) and math.isfinite(u_r)):
             status = BAD_TORQUE
@@ -301,9 +285,7 @@ def _build(law: Law, structure: Structure = STRUCTURES["tora"]):
         u_c = max(-u_max, min(u_max, u_c))
         u_r = max(-u_max, min(u_max, u_r))
         Y[Y_U] = u_c
-        ddX = mechanics(X, u_c, u_r, w_x, w_th, F, P, dX)
-        if has_host:
-            Y[y0], Y[y0 + 1] = F, ddX
+        dynamics(t, X, s0, u_c, u_r, w_x, w_th, F, f, P, dX, Y, g0)
         exo_observer_rhs(X, S_ZX, m1, m2, P, P_OBSX, dX)
         exo_observer_rhs(X, S_ZTH, m3, m4, P, P_OBSTH, dX)
         dX[S_DX], dX[S_DX + 1] = levant_rhs(X[S_DX], X[S_DX + 1], w_hat_x, P[P_G0], P[P_G1])
@@ -313,33 +295,10 @@ def _build(law: Law, structure: Structure = STRUCTURES["tora"]):
         return status, u_c, u_r
 
     @_njit_closure
-    def mechanics(X, u_c, u_r, w_x, w_th, F, P, dX):
-        """The plant's derivatives into ``dX``: eqs. (3)/(4), or the host model
-        (:func:`tora.host.accelerations`) on a host structure. Returns ``X''`` (m/s^2, 0
-        without a host)."""
-        if has_host:
-            ddX, ddx, ddth = accelerations(
-                X[h0], X[h0 + 1], X[S_X1], X[S_X2], X[S_X3], X[S_X4], u_r, F, P,
-                lock_cart, lock_rotor,
-            )  # fmt: skip
-            dX[S_X1], dX[S_X2], dX[S_X3], dX[S_X4] = 0.0, 0.0, 0.0, 0.0
-            if not lock_cart:
-                dX[S_X1], dX[S_X2] = X[S_X2] + w_x, ddx
-                if not lock_rotor:
-                    dX[S_X3], dX[S_X4] = X[S_X4] + w_th, ddth
-            dX[h0], dX[h0 + 1] = X[h0 + 1], ddX
-            return ddX
-        dX[S_X1], dX[S_X2], dX[S_X3], dX[S_X4] = plant_rhs(
-            X[S_X1], X[S_X2], X[S_X3], X[S_X4], u_c, u_r, w_x, w_th, P
-        )
-        return 0.0
-
-    @_njit_closure
     def fill_model(y, P):
         """The ``[model]`` parameters into the law's input vector (constant over a run)."""
         for i in range(5):
             y[C_MODEL + i] = P[P_MODEL + i]
-        y[C_XH], y[C_VH] = 0.0, 0.0
 
     @_njit_closure
     def draw(P, sample, nz, noisy):
@@ -362,6 +321,23 @@ def _build(law: Law, structure: Structure = STRUCTURES["tora"]):
                 bad = BOUND
         return bad
 
+    @_njit_closure
+    def rk4_point(Xs, X, K, s, dt, lo, hi):
+        """RK4 stage ``s``'s point ``X + c_s dt k_{s-1}`` over the slots ``[lo, hi)`` (the
+        classical tableau has one coefficient per row, ``a[s, s-1] = c_s``)."""
+        c = _RK4_C[s]
+        for i in range(lo, hi):
+            Xs[i] = X[i] + c * dt * K[s - 1, i]
+
+    @_njit_closure
+    def rk4_combine(X, K, dt, lo, hi):
+        """``X += dt sum_s b_s k_s`` over the slots ``[lo, hi)``: the RK4 update."""
+        for i in range(lo, hi):
+            X[i] += dt / _RK4_DEN * (
+                _RK4_B[0] * K[0, i] + _RK4_B[1] * K[1, i] + _RK4_B[2] * K[2, i]
+                + _RK4_B[3] * K[3, i]
+            )  # fmt: skip
+
     @_njit
     def advance(X_, P_, L_, F_, k0, k1, n_steps, dt, decim, period, noisy,
                 out_X_, out_Y_, hold_, X_stop_, work, ys):  # fmt: skip
@@ -375,7 +351,7 @@ def _build(law: Law, structure: Structure = STRUCTURES["tora"]):
         X = _unowned(X_)
         P = _unowned(P_)
         L = _unowned(L_)
-        Ft = _unowned(F_)  # the host force at t = i dt / 2 (host structures)
+        Ft = _unowned(F_)  # the structure's inputs at t = i dt / 2, n_in per time
         out_X = _unowned(out_X_)
         out_Y = _unowned(out_Y_)
         hold = _unowned(hold_)
@@ -385,7 +361,7 @@ def _build(law: Law, structure: Structure = STRUCTURES["tora"]):
         nz = _unowned(work[5, :4])
         Yr = _unowned(hold_[2:])  # the recorded signals, held between control samples
         Yscratch = _unowned(ys[1, :n_signal])
-        y = _unowned(ys[2, :N_CONTROLLER_INPUT])
+        y = _unowned(ys[2, :n_y])
         bound = P[P_BOUND]
         fill_model(y, P)
         for k in range(k0, k1):
@@ -397,10 +373,11 @@ def _build(law: Law, structure: Structure = STRUCTURES["tora"]):
                     draw(P, k, nz, noisy)
                 status = OK
                 for s in range(4):
+                    ts = t + _RK4_C[s] * dt
+                    f = (2 * k + _RK4_HALF[s]) * n_in
+                    w_x, w_th = disturbance(ts, P)
                     if s == 0:  # k1 at (t, X): also the recorded sample
-                        w_x, w_th = disturbance(t, P)
-                        F = Ft[2 * k] if has_host else 0.0
-                        status, _, _ = rhs(t, X, w_x, w_th, F, P, L, nz, noisy, K[0], Yr, y)
+                        status, _, _ = rhs(t, X, w_x, w_th, Ft, f, P, L, nz, noisy, K[0], Yr, y)
                         if k % decim == 0:
                             j = k // decim
                             out_X[j, :] = X
@@ -410,21 +387,14 @@ def _build(law: Law, structure: Structure = STRUCTURES["tora"]):
                             return status, k
                         if k == n_steps:
                             return OK, n_steps
-                    else:  # k2, k3 at t + dt/2 from k1, k2; k4 at t + dt from k3
-                        c = 1.0 if s == 3 else 0.5
-                        for i in range(n_state):
-                            Xs[i] = X[i] + c * dt * K[s - 1, i]
-                        w_x, w_th = disturbance(t + c * dt, P)
-                        F = Ft[2 * k + (2 if s == 3 else 1)] if has_host else 0.0
-                        st, _, _ = rhs(
-                            t + c * dt, Xs, w_x, w_th, F, P, L, nz, noisy, K[s], Yscratch, y
-                        )
+                    else:
+                        rk4_point(Xs, X, K, s, dt, 0, n_state)
+                        st, _, _ = rhs(ts, Xs, w_x, w_th, Ft, f, P, L, nz, noisy, K[s], Yscratch, y)
                         status = max(status, st)
                 if status != OK:
                     X_stop[:] = X
                     return status, k
-                for i in range(n_state):
-                    X[i] += dt / 6.0 * (K[0, i] + 2.0 * K[1, i] + 2.0 * K[2, i] + K[3, i])
+                rk4_combine(X, K, dt, 0, n_state)
             else:  # sampled control: controller at the sample instants, torque held
                 w_x, w_th = disturbance(t, P)
                 status = OK
@@ -432,9 +402,14 @@ def _build(law: Law, structure: Structure = STRUCTURES["tora"]):
                     for i in range(n_signal):
                         Yr[i] = 0.0
                     draw(P, k // period, nz, noisy)
-                    F = Ft[2 * k] if has_host else 0.0
-                    status, hold[0], hold[1] = rhs(t, X, w_x, w_th, F, P, L, nz, noisy, K[0], Yr, y)
+                    status, hold[0], hold[1] = rhs(
+                        t, X, w_x, w_th, Ft, 2 * k * n_in, P, L, nz, noisy, K[0], Yr, y
+                    )
                 Yr[Y_WX], Yr[Y_WTH] = w_x, w_th
+                # k1 of the mechanical states (the TORA's and the structure's) under the held
+                # torque, with the structure's signals of this step; the controller's slots
+                # of K[0] keep f_c of the sample
+                dynamics(t, X, s0, hold[0], hold[1], w_x, w_th, Ft, 2 * k * n_in, P, K[0], Yr, g0)
                 if k % decim == 0:
                     j = k // decim
                     out_X[j, :] = X
@@ -444,26 +419,19 @@ def _build(law: Law, structure: Structure = STRUCTURES["tora"]):
                     return status, k
                 if k == n_steps:
                     return OK, n_steps
-                if k % period == 0:  # z_{k+1} = z_k + T f_c(z_k, y_k)
+                if k % period == 0:  # z_{k+1} = z_k + T f_c(z_k, y_k): the controller only
                     T = period * dt
-                    for i in range(N_PLANT, n_state):
+                    for i in range(N_PLANT, s0):
                         X[i] += T * K[0, i]
-                for s in range(4):  # RK4 on the plant alone, under the held torque
-                    c = 0.0 if s == 0 else (1.0 if s == 3 else 0.5)
-                    for i in range(N_PLANT):
-                        Xs[i] = X[i] + c * dt * K[s - 1, i] if s > 0 else X[i]
-                    wx, wth = disturbance(t + c * dt, P)
-                    F = 0.0
-                    if has_host:
-                        for i in range(h0, n_state):
-                            Xs[i] = X[i] + c * dt * K[s - 1, i] if s > 0 else X[i]
-                        F = Ft[2 * k + (0 if s == 0 else (2 if s == 3 else 1))]
-                    mechanics(Xs, hold[0], hold[1], wx, wth, F, P, K[s])
-                for i in range(N_PLANT):
-                    X[i] += dt / 6.0 * (K[0, i] + 2.0 * K[1, i] + 2.0 * K[2, i] + K[3, i])
-                if has_host:
-                    for i in range(h0, n_state):
-                        X[i] += dt / 6.0 * (K[0, i] + 2.0 * K[1, i] + 2.0 * K[2, i] + K[3, i])
+                for s in range(1, 4):  # RK4 on the mechanical states alone
+                    ts = t + _RK4_C[s] * dt
+                    rk4_point(Xs, X, K, s, dt, 0, N_PLANT)
+                    rk4_point(Xs, X, K, s, dt, s0, n_state)
+                    wx, wth = disturbance(ts, P)
+                    f = (2 * k + _RK4_HALF[s]) * n_in
+                    dynamics(ts, Xs, s0, hold[0], hold[1], wx, wth, Ft, f, P, K[s], Yscratch, g0)
+                rk4_combine(X, K, dt, 0, N_PLANT)
+                rk4_combine(X, K, dt, s0, n_state)
             bad = check(X, bound)
             if bad != OK:
                 X_stop[:] = X
@@ -483,7 +451,7 @@ def _build(law: Law, structure: Structure = STRUCTURES["tora"]):
         X[:] = X_
         hold[:] = hold_
         if method == 1:
-            s, k = advance_rk45(X, P_, L_, k0, k1, n_steps, dt, decim, rtol, atol,
+            s, k = advance_rk45(X, P_, L_, F_, k0, k1, n_steps, dt, decim, rtol, atol,
                                 out_X_, out_Y_, hold, X_stop_, work, ys)  # fmt: skip
         else:
             s, k = advance(X, P_, L_, F_, k0, k1, n_steps, dt, decim, period, noisy,
@@ -496,7 +464,7 @@ def _build(law: Law, structure: Structure = STRUCTURES["tora"]):
                       atol, out_X, out_Y, hold, status, k_stop, X_stop):  # fmt: skip
         """Advance the running trajectories ``idx`` of a batch over steps ``[k0, k1)``."""
         work = np.zeros((12, n_state))  # n_state >= N_CORE > 4
-        ys = np.zeros((4, max(n_signal + 2, N_CONTROLLER_INPUT)))
+        ys = np.zeros((4, max(n_signal + 2, n_y)))
         for m in idx:
             if status[m] != RUNNING:
                 continue
@@ -508,7 +476,7 @@ def _build(law: Law, structure: Structure = STRUCTURES["tora"]):
                 k_stop[m] = k
 
     @_njit
-    def advance_rk45(X_, P_, L_, k0, k1, n_steps, dt, decim, rtol, atol,
+    def advance_rk45(X_, P_, L_, F_, k0, k1, n_steps, dt, decim, rtol, atol,
                      out_X_, out_Y_, hold_, X_stop_, work, ys):  # fmt: skip
         """Dormand-Prince 5(4) with error control from ``hold_[0]`` (s) over the chunk of
         steps ``[k0, k1)``; dense output (Hairer's 4th-order extension) on the output grid.
@@ -520,6 +488,7 @@ def _build(law: Law, structure: Structure = STRUCTURES["tora"]):
         X = _unowned(X_)
         P = _unowned(P_)
         L = _unowned(L_)
+        Ft = _unowned(F_)  # unused: a structure with inputs is refused (simulate_batch)
         out_X = _unowned(out_X_)
         out_Y = _unowned(out_Y_)
         hold = _unowned(hold_)
@@ -530,7 +499,7 @@ def _build(law: Law, structure: Structure = STRUCTURES["tora"]):
         nz = _unowned(work[9, :4])
         Kd = _unowned(work[10])  # derivative scratch of the dense-output signal evaluations
         Yr = _unowned(ys[0, :n_signal])
-        y = _unowned(ys[2, :N_CONTROLLER_INPUT])
+        y = _unowned(ys[2, :n_y])
         for c in range(4):
             nz[c] = 0.0
         fill_model(y, P)
@@ -539,12 +508,13 @@ def _build(law: Law, structure: Structure = STRUCTURES["tora"]):
         t_out = decim * dt
         t_end = min(k1, n_steps) * dt
         t, h = hold[0], hold[1]
+        n_acc = hold[2]  # accepted steps so far
         if h <= 0.0:
             h = dt
         n_out = out_X.shape[0]
         j = 0 if k0 == 0 else math.floor(t / t_out + 1e-9) + 1
         w_x, w_th = disturbance(t, P)
-        st, _, _ = rhs(t, X, w_x, w_th, 0.0, P, L, nz, False, K[0], Yr, y)
+        st, _, _ = rhs(t, X, w_x, w_th, Ft, 0, P, L, nz, False, K[0], Yr, y)
         if j == 0:
             out_X[0, :] = X
             out_Y[0, :] = Yr
@@ -562,7 +532,7 @@ def _build(law: Law, structure: Structure = STRUCTURES["tora"]):
                         acc += _A[s, r] * K[r, i]
                     Xs[i] = X[i] + h * acc
                 w_x, w_th = disturbance(t + _C[s] * h, P)
-                st, _, _ = rhs(t + _C[s] * h, Xs, w_x, w_th, 0.0, P, L, nz, False, K[s], Yr, y)
+                st, _, _ = rhs(t + _C[s] * h, Xs, w_x, w_th, Ft, 0, P, L, nz, False, K[s], Yr, y)
                 status = max(status, st)
             if status != OK:
                 X_stop[:] = X
@@ -596,7 +566,7 @@ def _build(law: Law, structure: Structure = STRUCTURES["tora"]):
                     w_x, w_th = disturbance(j * t_out, P)
                     for i in range(n_signal):
                         Yr[i] = 0.0
-                    rhs(j * t_out, Xs, w_x, w_th, 0.0, P, L, nz, False, Kd, Yr, y)
+                    rhs(j * t_out, Xs, w_x, w_th, Ft, 0, P, L, nz, False, Kd, Yr, y)
                     out_X[j, :] = Xs
                     out_Y[j, :] = Yr
                     j += 1
@@ -604,6 +574,7 @@ def _build(law: Law, structure: Structure = STRUCTURES["tora"]):
                     X[i] = Xn[i]
                     K[0, i] = K[6, i]
                 t = t_new
+                n_acc += 1.0
                 bad = check(X, bound)
                 if bad != OK:
                     X_stop[:] = X
@@ -615,20 +586,19 @@ def _build(law: Law, structure: Structure = STRUCTURES["tora"]):
             if h < 1e-12 * max(1.0, t):
                 X_stop[:] = X
                 return TINY_STEP, int(t / dt)
-        hold[0], hold[1] = t, h
+        hold[0], hold[1], hold[2] = t, h, n_acc
         if t >= t_final:
             return OK, n_steps
         return RUNNING, k1
 
     def rhs_python(t, X, w_x, w_th, P, L, nz, F):
-        """The closed-loop right-hand side as a Python call: ``(dX, Y, status)``."""
+        """The closed-loop right-hand side as a Python call: ``(dX, Y, status)``; ``F`` holds
+        the structure's inputs at ``t`` (N)."""
         dX = np.zeros(n_state)
         Y = np.zeros(n_signal)
-        y = np.zeros(N_CONTROLLER_INPUT)
+        y = np.zeros(n_y)
         fill_model(y, P)
-        if has_host:
-            y[C_XH], y[C_VH] = X[h0], X[h0 + 1]
-        status, _, _ = rhs(t, X, w_x, w_th, F, P, L, nz, True, dX, Y, y)
+        status, _, _ = rhs(t, X, w_x, w_th, F, 0, P, L, nz, True, dX, Y, y)
         return dX, Y, status
 
     return _twin(advance_batch, tag), _twin(rhs_python, tag), n_state, n_signal
@@ -664,12 +634,12 @@ class Kernel:
     @property
     def state_names(self) -> tuple[str, ...]:
         """The closed-loop state: the core (:data:`tora.layout.CORE_STATES`), the law's,
-        then the host's (:data:`tora.layout.HOST_STATES`) on a host structure."""
+        then the structure's (:attr:`tora.structures.Structure.states`)."""
         return (*CORE_STATES, *self.law.states, *self.structure.states)
 
     @property
     def signal_names(self) -> tuple[str, ...]:
-        """The recorded signals: the core, the law's, then the host's."""
+        """The recorded signals: the core, the law's, then the structure's."""
         return (*CORE_SIGNALS, *self.law.signals, *self.structure.signals)
 
 
@@ -679,15 +649,17 @@ _KERNELS: dict[tuple[int, str], Kernel] = {}
 def kernel(law: Law | str, structure: Structure | str = "tora") -> Kernel:
     """The compiled kernel of ``law``, built on first use and kept for the process.
 
-    The binary is cached on disk under the law function's key (:func:`tora.jit.function_key`),
-    except for plain-Python laws, whose kernel calls back into the interpreter.
+    The binary is cached on disk under the key of the code it is built from, the law's and
+    the structure's dynamics included (:func:`tora.jit.function_key`), except for
+    plain-Python laws, whose kernel calls back into the interpreter.
 
     Parameters
     ----------
     law : Law or str
         A registered law or its name.
     structure : Structure or str, optional
-        A :class:`Structure` or a key of :data:`STRUCTURES` (default ``"tora"``).
+        A :class:`~tora.structures.Structure` or a key of
+        :data:`tora.structures.STRUCTURES` (default ``"tora"``, the paper's).
 
     Returns
     -------
@@ -695,9 +667,9 @@ def kernel(law: Law | str, structure: Structure | str = "tora") -> Kernel:
         The compiled functions and the state and signal sizes.
     """
     law = get_law(law)
-    structure = STRUCTURES[structure] if isinstance(structure, str) else structure
+    structure = get_structure(structure)
     found = _KERNELS.get((id(law), structure.name))
-    if found is not None and found.law is law:
+    if found is not None and found.law is law and found.structure is structure:
         return found
     batch_py, rhs_py, n_state, n_signal = _build(law, structure)
     if law.form == "python":
@@ -705,7 +677,7 @@ def kernel(law: Law | str, structure: Structure | str = "tora") -> Kernel:
         rhs = numba.njit(error_model="numpy")(rhs_py)
     else:
         # the code as loaded in this process, the law's included (tora.jit)
-        key = f"{law.form}:{structure}:{function_key(batch_py)}"
+        key = f"{law.form}:{structure_key(structure)}:{function_key(batch_py)}"
         batch = cached_kernel(batch_py, key)
         rhs = cached_kernel(rhs_py, key)
     k = Kernel(law, batch, rhs, n_state, n_signal, structure)
@@ -742,6 +714,8 @@ class BatchOutput:
         Names of the states, the last axis of ``X``.
     signal_names : tuple of str
         Names of the signals, the last axis of ``Y``.
+    n_accepted : array (N,) of int or None
+        ``[sim] method = "rk45"``: the accepted steps of each trajectory; None for RK4.
     """
 
     t: np.ndarray
@@ -754,6 +728,7 @@ class BatchOutput:
     decim: int
     state_names: tuple[str, ...]
     signal_names: tuple[str, ...]
+    n_accepted: np.ndarray | None = None
 
 
 def check_budget(sim: Sim, n_traj: int, n_state: int, n_signal: int) -> None:
@@ -830,8 +805,9 @@ def simulate_batch(
         A registered law.
     X0 : array (N, n_state)
         Initial closed-loop states (:func:`tora.bridge.initial_state`).
-    P : array (N, N_PARAM) or (N_PARAM,)
-        Core parameter vectors (:func:`tora.bridge.pack`), one shared or one per trajectory.
+    P : array (N, n_param) or (n_param,)
+        Parameter vectors (:func:`tora.bridge.pack`: the core, then the structure's block),
+        one shared or one per trajectory.
     L : array (N, n) or (n,)
         The law's parameter vectors.
     sim : Sim
@@ -840,11 +816,12 @@ def simulate_batch(
         Worker threads (default: all cores); the result does not depend on it.
     progress : bool, optional
         Draw a progress bar (default: on a terminal, for runs longer than about 3 s).
-    structure : str, optional
-        A key of :data:`STRUCTURES`: ``"tora"`` (the paper) or a host structure.
-    F : array (N, 2 n_steps + 1) or (2 n_steps + 1,), optional
-        On a host structure: the wave force on the host (N) at ``t = i dt / 2``, the times
-        RK4 evaluates.
+    structure : Structure or str, optional
+        A registered structure (:mod:`tora.structures`; default ``"tora"``, the paper's).
+    F : array (N, m) or (m,), optional
+        A structure with inputs: its force table (:meth:`Structure.force_table
+        <tora.structures.Structure.force_table>`), ``m = (2 n_steps + 1) n_inputs``, the
+        inputs at ``t = i dt / 2``, the times RK4 evaluates.
 
     Returns
     -------
@@ -870,16 +847,26 @@ def simulate_batch(
     L = np.array(np.broadcast_to(L, (n, L.shape[-1])), dtype=float, order="C")
     if L.shape[1] == 0:  # numba needs a non-empty row to take a view of
         L = np.zeros((n, 1))
-    n_table = 2 * sim.n_steps + 1
-    if k.structure.host:
+    st = k.structure
+    n_param = N_PARAM + len(st.params)
+    if P.shape[1] != n_param:
+        raise ConfigError(
+            f"P has {P.shape[1]} parameters per trajectory; structure {st.name!r} needs "
+            f"{n_param} (the core and {len(st.params)} of its own)"
+        )
+    if st.inputs:
+        n_table = (2 * sim.n_steps + 1) * len(st.inputs)
         if F is None or np.shape(F)[-1] != n_table:
             raise ConfigError(
-                f"structure {k.structure.name!r}: the host force needs {n_table} samples "
+                f"structure {st.name!r}: its inputs {st.inputs} need {n_table} samples "
                 f"(t = i dt / 2 up to t_final), got {None if F is None else np.shape(F)}"
             )
         F = np.array(np.broadcast_to(np.atleast_2d(F), (n, n_table)), dtype=float, order="C")
         if sim.method != "rk4":
-            raise ConfigError("config: [sim] method = 'rk45' is not available on a host structure")
+            raise ConfigError(
+                f"config: [sim] method = {sim.method!r} is not available on structure "
+                f"{st.name!r}: its inputs are tabulated at the RK4 stage times; use 'rk4'"
+            )
     else:
         F = np.zeros((n, 1))
     check_budget(sim, n, k.n_state, k.n_signal)
@@ -948,7 +935,8 @@ def simulate_batch(
         if bar is not None:
             bar.close()
     t = np.arange(n_out) * decim * float(sim.dt)
+    n_accepted = hold[:, 2].astype(np.int64) if method == 1 else None
     return BatchOutput(
         t, out_X, out_Y, status, k_stop, X_stop, float(sim.dt), decim,
-        k.state_names, k.signal_names,
+        k.state_names, k.signal_names, n_accepted,
     )  # fmt: skip

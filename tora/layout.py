@@ -6,9 +6,9 @@ be moved only by editing its name tuple. The conversion between a
 says which slot holds what (it imports nothing of tora but the parameter tables).
 
 The closed-loop state is the *core* (plant, observers, differentiators) followed by the
-law's own states (integrals of its surfaces, a super-twisting state, ...): each law
-declares them, so a kernel built for a law (:mod:`tora.kernel`) has exactly the states it
-integrates.
+law's own states (integrals of its surfaces, a super-twisting state, ...) and the
+structure's (:mod:`tora.structures`): each law and structure declares them, so a kernel
+built for a law on a structure (:mod:`tora.kernel`) has exactly the states it integrates.
 """
 
 from __future__ import annotations
@@ -54,29 +54,27 @@ Y_LAW = N_CORE_SIGNAL  # the law's first own signal
 # --- what a law sees: the controller's input vector ``y`` ---------------------------------
 # The first eight entries are the contract of tora.register_law; the [model] parameters
 # follow them so that tora.laws.model_terms(y) can evaluate eq. (2) at the measured state,
-# then the nacelle's measured motion on the floating-wind structure (zeros elsewhere).
+# then the states the structure declares measured (tora.structures; none on the ground).
 LAW_INPUTS = (
     "x1", "x2", "x3", "x4",
     "w_hat_x", "w_hat_theta", "dw_hat_x", "dw_hat_theta",
 )  # fmt: skip
 MODEL_KEYS = tuple(Plant.__dataclass_fields__)  # m_e, M_x, k_x, I, l
-CONTROLLER_INPUTS = (*LAW_INPUTS, *(f"model.{k}" for k in MODEL_KEYS), "X_host", "V_host")
+CONTROLLER_INPUTS = (*LAW_INPUTS, *(f"model.{k}" for k in MODEL_KEYS))
 _C = slots(CONTROLLER_INPUTS)
 C_X1, C_X2, C_X3, C_X4 = (_C[n] for n in ("x1", "x2", "x3", "x4"))
 C_WHX, C_WHTH, C_DWHX, C_DWHTH = (
     _C[n] for n in ("w_hat_x", "w_hat_theta", "dw_hat_x", "dw_hat_theta")
 )
 C_MODEL = _C["model.m_e"]
-C_XH, C_VH = _C["X_host"], _C["V_host"]  # the nacelle's motion (0 without a host)
-N_CONTROLLER_INPUT = len(CONTROLLER_INPUTS)
+C_MEASURED = len(CONTROLLER_INPUTS)  # the structure's measured states follow
+N_CONTROLLER_INPUT = len(CONTROLLER_INPUTS)  # without the structure's
 N_LAW_INPUT = len(LAW_INPUTS)
 
 # --- the core parameter vector (one per trajectory) ------------------------------------
 # Offsets of a plant block: eq2_terms(x1, x2, x3, x4, p, o) reads p[o + PLANT_*].
 _PL = slots(MODEL_KEYS)
 PLANT_ME, PLANT_MX, PLANT_KX, PLANT_I, PLANT_L = (_PL[k] for k in ("m_e", "M_x", "k_x", "I", "l"))
-# the host mode of the floating-wind structure (tora.host.host_vector)
-HOST_BLOCK = ("host.M_h", "host.K_h", "host.c_h", "host.c_x", "host.k")
 OBSERVER_BLOCK = ("A00", "A01", "A10", "A11", "K0", "K1", "C0", "C1")  # Chen's form, 2x2 A
 CORE_PARAMS = (
     *(f"plant.{k}" for k in MODEL_KEYS),          # the truth that is integrated
@@ -87,7 +85,6 @@ CORE_PARAMS = (
     "differentiator.g0", "differentiator.g1", "differentiator.g2", "differentiator.g3",
     "sim.u_max", "sim.state_bound",
     *(f"noise.{k}" for k in Noise.__dataclass_fields__),
-    *HOST_BLOCK,
 )  # fmt: skip
 _P = slots(CORE_PARAMS)
 P_PLANT, P_MODEL = _P["plant.m_e"], _P["model.m_e"]
@@ -101,9 +98,8 @@ P_G0, P_G1, P_G2, P_G3 = (_P[f"differentiator.g{i}"] for i in range(4))
 P_UMAX, P_BOUND = _P["sim.u_max"], _P["sim.state_bound"]
 P_NOISE_STD = _P["noise.std_x1"]  # std_x1..std_x4 follow
 P_NOISE_SEED = _P["noise.seed"]
-P_HOST = _P["host.M_h"]
-assert [CORE_PARAMS[P_HOST + i] for i in range(5)] == list(HOST_BLOCK)
 N_PARAM = len(CORE_PARAMS)
+P_STRUCTURE = N_PARAM  # the structure's parameter block follows the core (tora.structures)
 for _block, _o in (("plant", P_PLANT), ("model", P_MODEL)):
     assert [CORE_PARAMS[_o + i] for i in range(len(MODEL_KEYS))] == [
         f"{_block}.{k}" for k in MODEL_KEYS
@@ -111,10 +107,6 @@ for _block, _o in (("plant", P_PLANT), ("model", P_MODEL)):
 assert [CORE_PARAMS[P_OBSTH + i] for i in range(8)] == [f"obs_theta.{k}" for k in OBSERVER_BLOCK]
 assert [CORE_PARAMS[P_NOISE_STD + i] for i in range(4)] == [f"noise.std_x{i}" for i in range(1, 5)]
 EXO_N = 2  # dimension of the harmonic exosystem
-
-# --- the host structure's own states and signals, after the law's (tora.kernel) ---------
-HOST_STATES = ("X", "X_dot")  # nacelle displacement (m) and velocity (m/s)
-HOST_SIGNALS = ("F", "a_host")  # wave force on the host (N), nacelle acceleration (m/s^2)
 
 # --- status codes returned by the compiled code ------------------------------------------
 STATUSES = ("ok", "nonfinite", "bound", "singular", "bad_torque", "tiny_step")

@@ -516,6 +516,10 @@ class Config:
         Force on the host mode, ``[waves]``.
     baselines : Baselines
         Design inputs of the baseline controllers, ``[baselines]``.
+    given : frozenset of str
+        The ``"table.key"`` names set explicitly (by :meth:`from_dict`, :meth:`replace`, a
+        file or ``--set``); not part of equality or :meth:`hash`. :meth:`user_tables`
+        reads them.
     """
 
     plant: Plant = field(default_factory=Plant)
@@ -530,6 +534,34 @@ class Config:
     host: Host = field(default_factory=Host)
     waves: Waves = field(default_factory=Waves)
     baselines: Baselines = field(default_factory=Baselines)
+    given: frozenset[str] = field(default=frozenset(), compare=False, repr=False)
+
+    def user_tables(self) -> dict[str, dict[str, Any]]:
+        """The values the user set: the :attr:`given` keys and every value that differs
+        from the default (a table built directly, ``Config(plant=Plant(m_e=0.1))``).
+
+        A scenario's own tables apply under these (:meth:`tora.scenarios.Scenario.config`):
+        defaults < scenario < user config < keyword and ``--set`` overrides.
+
+        Returns
+        -------
+        dict
+            ``{table: {key: value}}``, the whole ``[model]`` when it is set.
+        """
+        default = Config()
+        out: dict[str, dict[str, Any]] = {}
+        for name in _TABLES:
+            table = getattr(self, name)
+            if table is None:
+                continue
+            ref = getattr(default, name)
+            values = table.to_dict()
+            for key, value in values.items():
+                if name == "model" or f"{name}.{key}" in self.given or (
+                    ref is not None and getattr(ref, key) != value
+                ):
+                    out.setdefault(name, {})[key] = value
+        return out
 
     @property
     def controller_model(self) -> Plant:
@@ -576,7 +608,8 @@ class Config:
             if not isinstance(values, dict):
                 raise ConfigError(f"config: [{table}] must be a table, got {values!r}")
             kwargs[table] = _TABLES[table].from_dict(values)
-        return cls(**kwargs)
+        given = frozenset(f"{t}.{k}" for t, values in data.items() for k in values)
+        return cls(**kwargs, given=given)
 
     def to_dict(self) -> dict[str, dict[str, float]]:
         """Nested ``{table: {key: value}}``; ``model`` only when it is set.
@@ -620,7 +653,9 @@ class Config:
                 raise ConfigError(f"config: [{table}] must be a table, got {values!r}")
             start = data.get(table, data["plant"] if table == "model" else {})
             data[table] = {**start, **values}
-        return Config.from_dict(data)
+        new = Config.from_dict(data)
+        set_now = frozenset(f"{t}.{k}" for t, values in tables.items() for k in values)
+        return dataclasses.replace(new, given=self.given | set_now)
 
     def hash(self) -> str:
         """Short SHA-256 of the canonical JSON of every value (provenance).

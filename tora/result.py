@@ -223,7 +223,10 @@ class Result:
           (``sigma_T``, ``u_x``, ...);
         * states: the logged closed-loop states (``meta["states"]``) under the kernel's
           names (``d_x1``, ``d_theta1`` for the signals ``xi_x``, ``xi_theta``);
-        * inputs: the true disturbances ``w_x`` (m/s), ``w_theta`` (rad/s).
+        * inputs: the true disturbances ``w_x`` (m/s), ``w_theta`` (rad/s), then the
+          structure's recorded inputs (the wave force ``F``, N, on a host);
+        * params: the run's config as ``{"TABLE.KEY": value}`` and its law parameters as
+          ``{"law.NAME": value}``.
 
         In python-control 0.10 ``resp.outputs["u"]``, ``resp.states["x1"]`` and
         ``resp.inputs["w_x"]`` select a signal by name.
@@ -238,7 +241,15 @@ class Result:
         from .layout import ALIASES
 
         states = [n for n in self.meta.get("states", []) if n in self.signals]
-        inputs = [n for n in ("w_x", "w_theta") if n in self.signals]
+        given = ("w_x", "w_theta", *self.meta.get("inputs", ()))
+        inputs = [n for n in given if n in self.signals]
+        # the run's parameters, as closed_loop_nlsys takes them: {"TABLE.KEY": value}
+        params = {
+            f"{table}.{key}": value
+            for table, values in self.meta.get("config", {}).items()
+            for key, value in values.items()
+        }
+        params.update({f"law.{k}": v for k, v in self.meta.get("law_params", {}).items()})
         first = ("x1", "x2", "x3", "x4", "u", "w_hat_x", "w_hat_theta")
         outputs = [n for n in first if n in self.signals]
         skip = {*outputs, *states, *inputs}
@@ -253,6 +264,7 @@ class Result:
             state_labels=[ALIASES.get(n, n) for n in states] or None,
             input_labels=inputs or None,
             title=self.meta.get("title", scenario),
+            params=params,
             sysname=scenario or None,
         )
 

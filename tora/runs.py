@@ -5,12 +5,12 @@ from __future__ import annotations
 import json
 from typing import Any
 
-from . import fowt
 from .metrics import diverged_metrics
 from .metrics import metrics as scenario_metrics
 from .params import Config
 from .result import Result, SimulationError
 from .scenarios import run_scenario, scenario
+from .structures import get_structure
 
 __all__ = ["Runs"]
 
@@ -79,8 +79,9 @@ class Runs:
     def metrics(self, name: str, **overrides: Any) -> dict[str, Any]:
         """The run's metrics (computed once; do not modify the dict).
 
-        On a floating-wind scenario they include :func:`tora.fowt.metrics`, with
-        ``host_reduction`` against ``fowt-locked`` at the same overrides.
+        On a structure with metrics of its own (:attr:`tora.structures.Structure.metrics`)
+        they include those, against the scenario's ``reference`` at the same overrides
+        (a reduction against a locked reference).
 
         Parameters
         ----------
@@ -101,13 +102,16 @@ class Runs:
                 self._metrics[key] = diverged_metrics(res)
             else:
                 m = scenario_metrics(res)
-                if scenario(name).host:  # the floating-wind metrics, against the locked host
+                sc = scenario(name)
+                st = get_structure(sc.structure)
+                if st.metrics is not None:  # the structure's, against the scenario's reference
                     cfg = Config.from_dict(res.meta["config"])
-                    if name == "fowt-locked":
-                        ref_rms = fowt.metrics(res, cfg)["host_rms"]  # its own: exactly 0
+                    if sc.reference == name:
+                        reference = st.metrics(res, cfg)  # its own: a reduction of exactly 0
+                    elif sc.reference is not None:
+                        reference = self.metrics(sc.reference, **overrides)
                     else:
-                        ref = self.metrics("fowt-locked", **overrides)
-                        ref_rms = None if ref.get("diverged") else ref["host_rms"]
-                    m.update(fowt.metrics(res, cfg, ref_rms))
+                        reference = None
+                    m.update(st.metrics(res, cfg, reference))
                 self._metrics[key] = m
         return self._metrics[key]

@@ -18,14 +18,12 @@ import numpy as np
 from . import fowt
 from . import laws as _laws  # noqa: F401  (registers the built-in laws)
 from .bridge import decode, initial_state, logged_signals, pack
-from .kernel import STRUCTURES
-from .layout import HOST_STATES
 from .observer import LEVANT_L, levant_gains
 from .params import Config, ConfigError, Sim
 from .registry import Law, get_law
 from .result import Result, SimulationError
 from .store import simulate_batch  # the kernel's, through the results cache
-from .waves import host_force
+from .structures import get_structure
 
 __all__ = [
     "SCENARIOS",
@@ -57,12 +55,15 @@ class Scenario:
     source : str
         Where the run comes from (figure of the paper, reading of docs/readings.md, issue).
     structure : str
-        What the TORA is mounted on, a key of :data:`tora.kernel.STRUCTURES`: ``"tora"``
-        (the ground, the paper) or a host mode of the floating turbine, which the
-        ``[waves]`` table drives (:func:`tora.waves.host_force`).
+        What the TORA is mounted on, a key of :data:`tora.structures.STRUCTURES`:
+        ``"tora"`` (the ground, the paper) or a registered structure such as the host
+        modes of :mod:`tora.host`.
     tune : callable, optional
         ``tune(config) -> tables``: table values derived from the effective config (e.g.
         the passive TMD tuned to the host), applied last.
+    reference : str, optional
+        The scenario whose metrics this one's are measured against (the structure's
+        ``metrics`` receives them: ``host_reduction`` against ``fowt-locked``).
     """
 
     name: str
@@ -73,9 +74,15 @@ class Scenario:
     source: str = ""
     structure: str = "tora"
     tune: Callable[[Config], dict[str, dict[str, Any]]] | None = None
+    reference: str | None = None
 
     def config(self, base: Config | None = None) -> Config:
-        """The scenario's effective config on top of ``base``.
+        """The scenario's effective config with the user's ``base``.
+
+        The one precedence rule of the API and the CLI: the defaults, then the scenario's
+        :attr:`tables` (and, if not :attr:`disturbed`, both disturbance amplitudes zero),
+        then what the user set in ``base`` (:meth:`tora.params.Config.user_tables`); keyword
+        and ``--set`` overrides come after (:func:`prepare`), :attr:`tune` last.
 
         Parameters
         ----------
@@ -85,19 +92,14 @@ class Scenario:
         Returns
         -------
         Config
-            ``base`` with the scenario's :attr:`tables` applied and, if not
-            :attr:`disturbed`, both disturbance amplitudes zero.
+            The scenario's config under the user's values.
         """
         base = as_config(base)
-        cfg = base.replace(**self.tables) if self.tables else base
+        cfg = Config().replace(**self.tables) if self.tables else Config()
         if not self.disturbed:
             cfg = cfg.replace(disturbance={"amplitude_x": 0.0, "amplitude_theta": 0.0})
-        return cfg
-
-    @property
-    def host(self) -> bool:
-        """The TORA sits on a host mode (a floating-wind scenario)."""
-        return STRUCTURES[self.structure].host
+        user = base.user_tables()
+        return cfg.replace(**user) if user else cfg
 
     def tuned(self, cfg: Config) -> Config:
         """``cfg`` with the :attr:`tune` tables applied (after all overrides).
@@ -223,17 +225,16 @@ class Prepared:
     F: np.ndarray | None = None
 
 
-def _resolve(cfg: Config, law: Law, law_params: Mapping[str, float] | None, host: bool = False):
+def _resolve(
+    cfg: Config, law: Law, law_params: Mapping[str, float] | None, structure: str = "tora"
+):
     p_law = law.vector(cfg, law_params)
-    n_host = len(HOST_STATES) if host else 0
-    return pack(cfg), p_law, initial_state(cfg, law, p_law, n_host)
+    return pack(cfg, structure), p_law, initial_state(cfg, law, p_law, structure)
 
 
 def force(cfg: Config, sc: Scenario) -> np.ndarray | None:
-    """The host force table of a floating-wind scenario (None on the ground)."""
-    if not sc.host:
-        return None
-    return host_force(cfg, cfg.sim.n_steps, cfg.sim.dt)
+    """The force table of the scenario's structure (None for one without inputs)."""
+    return get_structure(sc.structure).force_table(cfg)
 
 
 def prepare(
@@ -267,7 +268,7 @@ def prepare(
     sc = scenario(name)
     lw = get_law(law if law is not None else sc.law)
     cfg = sc.tuned(apply_overrides(sc.config(config), overrides))
-    p, p_law, X0 = _resolve(cfg, lw, law_params, sc.host)
+    p, p_law, X0 = _resolve(cfg, lw, law_params, sc.structure)
     return Prepared(sc, lw, cfg, X0, p, p_law, force(cfg, sc))
 
 
@@ -279,6 +280,7 @@ def _meta(sc: Scenario, law: Law, cfg: Config, law_params: Mapping | None) -> di
         "law_params": dict(law_params or {}),
         "source": sc.source,
         "structure": sc.structure,
+        "inputs": list(get_structure(sc.structure).inputs),
         "config": cfg.to_dict(),
         "config_hash": cfg.hash(),
         "dt": cfg.sim.dt,
@@ -333,7 +335,7 @@ def run_scenario(
         structure=sc.structure, F=pr.F,
     )  # fmt: skip
     meta = _meta(sc, pr.law, pr.config, law_params)
-    return decode(out, 0, logged_signals(pr.law, sc.host), meta)
+    return decode(out, 0, logged_signals(pr.law, sc.structure), meta)
 
 
 def run_batch(
@@ -412,15 +414,15 @@ def run_batch(
     for i, c in enumerate(cfgs):
         if c.sim != sim:
             raise ConfigError(f"configs[{i}]: [sim] differs from configs[0]; a batch shares it")
-    Ps, Ls, X0s = zip(*(_resolve(c, lw, law_params, sc.host) for c in cfgs), strict=True)
+    Ps, Ls, X0s = zip(*(_resolve(c, lw, law_params, sc.structure) for c in cfgs), strict=True)
     if len({len(v) for v in Ls}) != 1:
         raise ConfigError(f"law {lw.name!r}: its parameter vector changes length across configs")
-    F = np.array([force(c, sc) for c in cfgs]) if sc.host else None
+    F = np.array([force(c, sc) for c in cfgs]) if get_structure(sc.structure).inputs else None
     out = simulate_batch(
         lw, np.array(X0s), np.array(Ps), np.array(Ls), sim, threads, progress,
         structure=sc.structure, F=F,
     )  # fmt: skip
-    names = logged_signals(lw, sc.host)
+    names = logged_signals(lw, sc.structure)
     results: list[Result | SimulationError] = []
     for m, c in enumerate(cfgs):
         try:
@@ -585,5 +587,6 @@ for _name, _title, _law, _structure, _tune, _source, _tables in (
             source=_source,
             structure=_structure,
             tune=_tune,
+            reference="fowt-locked",
         )
     )

@@ -192,7 +192,7 @@ def kernel_key(law: Law | str, structure: str = "tora") -> str | None:
     law : Law or str
         A registered law.
     structure : str
-        A key of :data:`tora.kernel.STRUCTURES`.
+        A key of :data:`tora.structures.STRUCTURES`.
 
     Returns
     -------
@@ -202,8 +202,18 @@ def kernel_key(law: Law | str, structure: str = "tora") -> str | None:
     law = get_law(law)
     if law.form == "python":
         return None
-    cache = getattr(kernel(law, structure).batch, "_cache", None)
+    try:
+        cache = getattr(kernel(law, structure).batch, "_cache", None)
+    except jit.UnhashableCode as exc:
+        raise _named(law, exc) from None
     return getattr(cache, "key", None)
+
+
+def _named(law: Law | str, exc: jit.UnhashableCode) -> jit.UnhashableCode:
+    """``exc`` naming the law: the kernel's key (:func:`tora.jit.function_key`) is computed
+    when the kernel is built, from functions that do not know it."""
+    text, name = str(exc), getattr(law, "name", law)
+    return exc if text.startswith("law ") else jit.UnhashableCode(f"law {name!r}: {text}")
 
 
 def batch_key(
@@ -226,9 +236,9 @@ def batch_key(
     sim : Sim
         The run's ``[sim]`` table.
     structure : str
-        A key of :data:`tora.kernel.STRUCTURES`.
+        A key of :data:`tora.structures.STRUCTURES`.
     F : array, optional
-        The host force table of a host structure.
+        The structure's force table (:meth:`tora.structures.Structure.force_table`).
 
     Returns
     -------
@@ -246,7 +256,8 @@ def batch_key(
 
 
 def _fn_key(fn: Any) -> str | None:
-    return None if fn is None else jit.function_key(fn)
+    # pack, init, tune: plain Python the interpreter runs (their lookup dicts by content)
+    return None if fn is None else jit.function_key(fn, strict=False)
 
 
 def _law_key(law: Law) -> dict[str, Any] | None:
@@ -351,9 +362,11 @@ def _write(path: Path, write) -> None:
 
 
 def _save_batch(path: Path, out: BatchOutput) -> None:
+    acc = None if out.n_accepted is None else [int(v) for v in out.n_accepted]
     names = json.dumps(
-        {"dt": out.dt, "decim": out.decim, "states": out.state_names, "signals": out.signal_names}
-    )
+        {"dt": out.dt, "decim": out.decim, "states": out.state_names, "signals": out.signal_names,
+         "n_accepted": acc}
+    )  # fmt: skip
 
     def write(tmp: str) -> None:
         with open(tmp, "wb") as fh:  # np.savez would add ".npz" to the temporary name
@@ -376,9 +389,11 @@ def _load_batch(path: Path, n: int) -> BatchOutput | None:
                 raise ValueError(f"{k} of shape {arrays[k].shape}")
         if arrays["X_stop"].shape != (n, len(states)):
             raise ValueError(f"X_stop of shape {arrays['X_stop'].shape}")
+        acc = meta.get("n_accepted")
         return BatchOutput(
             t, X, Y, arrays["status"], arrays["k_stop"], arrays["X_stop"], float(meta["dt"]),
             int(meta["decim"]), states, signals,
+            None if acc is None else np.array(acc, dtype=np.int64),
         )  # fmt: skip
     except FileNotFoundError:
         return None
@@ -416,9 +431,9 @@ def simulate_batch(
     progress : bool, optional
         Progress bar of a miss.
     structure : str
-        A key of :data:`tora.kernel.STRUCTURES`.
+        A key of :data:`tora.structures.STRUCTURES`.
     F : array, optional
-        The host force of a host structure.
+        The structure's force table, if it has inputs.
 
     Returns
     -------
@@ -433,7 +448,10 @@ def simulate_batch(
         hit = _load_batch(path, np.atleast_2d(X0).shape[0])
         if hit is not None:
             return hit
-    out = _simulate_batch(law, X0, P, L, sim, threads, progress, structure=structure, F=F)
+    try:
+        out = _simulate_batch(law, X0, P, L, sim, threads, progress, structure=structure, F=F)
+    except jit.UnhashableCode as exc:  # raised building the kernel, before any step
+        raise _named(law, exc) from None
     if path is not None:
         _save_batch(path, out)
     return out

@@ -51,7 +51,7 @@ from typing import Any
 
 import numpy as np
 
-from . import fowt, store
+from . import store
 from . import laws as _laws  # noqa: F401  (registers the built-in laws)
 from .bridge import decode, logged_signals
 from .fmt import json_default
@@ -63,7 +63,7 @@ from .provenance import provenance
 from .registry import LAWS, Law, get_law
 from .result import Result, SimulationError, write_atomic
 from .scenarios import SCENARIOS, _resolve, scenario
-from .waves import host_force, validate_force
+from .structures import get_structure
 
 __all__ = [
     "SWEEP_ENV",
@@ -557,20 +557,23 @@ def _sim_key(sim: Sim) -> tuple:
     )
 
 
-# floating-wind metrics that a sweep does not keep: the reduction needs the locked
-# reference at each point (divide two sweeps' host_rms), the windows are the same everywhere
-_HOST_SKIP = ("host_reduction", "duration", "t_skip")
+# structure metrics that a sweep does not keep: those against the scenario's reference
+# (host_reduction: divide two sweeps' host_rms) and the windows, the same everywhere
+_STRUCTURE_SKIP = ("host_reduction", "duration", "t_skip")
 
 
-def _metric_keys(law: Law, host: bool = False) -> list[str]:
+def _metric_keys(law: Law, structure: str = "tora") -> list[str]:
     """The numeric metrics of a run of ``law``, in the order of :func:`tora.metrics.metrics`,
-    then :func:`tora.fowt.metrics` on a host structure."""
+    then the structure's own (:attr:`tora.structures.Structure.metrics`)."""
     t = np.linspace(0.0, 1.0, 5)
-    fake = Result(t, {n: np.zeros(t.size) for n in logged_signals(law, host)}, {"scenario": "-"})
+    st = get_structure(structure)
+    names = logged_signals(law, structure)
+    fake = Result(t, {n: np.zeros(t.size) for n in names}, {"scenario": "-"})
     with np.errstate(all="ignore"):
         m = metrics(fake)
-        if host:
-            m.update({k: v for k, v in fowt.metrics(fake, Config()).items() if k not in _HOST_SKIP})
+        if st.metrics is not None:
+            extra = st.metrics(fake, Config())
+            m.update({k: v for k, v in extra.items() if k not in _STRUCTURE_SKIP})
     return [
         k for k, v in m.items()
         if k != "diverged" and (v is None or _is_number(v))
@@ -590,7 +593,7 @@ class _Group:
     keys: list[str]
     structure: str = "tora"
     index: list[int] = field(default_factory=list)
-    configs: list[Config] = field(default_factory=list)  # host structures: for the force
+    configs: list[Config] = field(default_factory=list)  # for the structure's forces, metrics
     X0: list[np.ndarray] = field(default_factory=list)
     P: list[np.ndarray] = field(default_factory=list)
     L: list[np.ndarray] = field(default_factory=list)
@@ -601,6 +604,7 @@ def _resolve_points(study: Study, dims: list[_Dim], base: Config, bar) -> dict[t
     shape = tuple(d.size for d in dims)
     n = math.prod(shape)
     sc = scenario(study.scenario)
+    st = get_structure(sc.structure)
     default_law = study.law or sc.law
     groups: dict[tuple, _Group] = {}
     checked: set[tuple] = set()
@@ -617,11 +621,11 @@ def _resolve_points(study: Study, dims: list[_Dim], base: Config, bar) -> dict[t
         try:
             cfg = sc.tuned(base.replace(**_tables(values)) if values else base)
             force_key = (cfg.waves, cfg.sim.t_final)
-            if sc.host and force_key not in forces_checked:  # a CSV file is read once
-                validate_force(cfg)
+            if st.inputs and force_key not in forces_checked:  # a CSV file is read once
+                st.validate(cfg)
                 forces_checked.add(force_key)
             with np.errstate(all="ignore"):
-                p, p_law, x0 = _resolve(cfg, law, None, sc.host)
+                p, p_law, x0 = _resolve(cfg, law, None, sc.structure)
         except ConfigError as exc:
             raise ConfigError(f"study: {where()}: {_one_line(exc)}") from None
         except _design_errors() as exc:
@@ -633,11 +637,11 @@ def _resolve_points(study: Study, dims: list[_Dim], base: Config, bar) -> dict[t
         group = groups.get(key)
         if group is None:
             group = groups[key] = _Group(
-                law.name, cfg.sim, _metric_keys(law, sc.host), sc.structure
+                law.name, cfg.sim, _metric_keys(law, sc.structure), sc.structure
             )
         if key not in checked:  # one run alone must fit the [sim] limits
             try:
-                check_budget(cfg.sim, 1, *_sizes(law, x0.size))
+                check_budget(cfg.sim, 1, *_sizes(law, x0.size, sc.structure))
             except ConfigError as exc:
                 raise ConfigError(f"study: {where()}: {_one_line(exc)}") from None
             checked.add(key)
@@ -645,7 +649,7 @@ def _resolve_points(study: Study, dims: list[_Dim], base: Config, bar) -> dict[t
         group.X0.append(x0)
         group.P.append(p)
         group.L.append(p_law)
-        if sc.host:
+        if st.inputs or st.metrics is not None:
             group.configs.append(cfg)
         if bar is not None and (i % 64 == 63 or i == n - 1):
             bar.update(i + 1 - bar.n)
@@ -658,18 +662,18 @@ def _where(i: int, law: str | None, values: Mapping[str, Any]) -> str:
     return f"point {i} ({', '.join(what)})" if what else "the point"
 
 
-def _sizes(law: Law, n_state: int) -> tuple[int, int]:
+def _sizes(law: Law, n_state: int, structure: str = "tora") -> tuple[int, int]:
     """``(n_state, n_signal)`` of a run of ``law`` (:class:`tora.kernel.Kernel`), without
     compiling it."""
-    return n_state, N_CORE_SIGNAL + len(law.signals)
+    return n_state, N_CORE_SIGNAL + len(law.signals) + len(get_structure(structure).signals)
 
 
 def _chunk_size(group: _Group, threads: int) -> int:
     law, sim = get_law(group.law), group.sim
-    n_state, n_signal = _sizes(law, group.X0[0].size)
+    n_state, n_signal = _sizes(law, group.X0[0].size, group.structure)
     per_traj = 8.0 * (sim.n_steps // sim.decimation + 1) * (n_state + n_signal)
-    if group.configs:  # the host force table, 2 n_steps + 1 samples
-        per_traj += 8.0 * (2 * sim.n_steps + 1)
+    n_in = len(get_structure(group.structure).inputs)  # the force table, 2 n_steps + 1 rows
+    per_traj += 8.0 * (2 * sim.n_steps + 1) * n_in
     by_memory = min(_CHUNK_BYTES, sim.max_output_bytes) / per_traj
     by_steps = sim.max_steps / max(1, sim.n_steps)
     first = min(sim.n_steps + 1, _KERNEL_FIRST_STEPS) * _STEP_SECONDS.get(law.form, 1e-6)
@@ -724,7 +728,7 @@ def run_chunk(
     structure : str, optional
         A key of :data:`tora.kernel.STRUCTURES`.
     configs : sequence of Config, optional
-        On a host structure: the points' configs, whose ``[waves]`` give the force.
+        A structure with inputs or metrics: the points' configs (its forces, its metrics).
 
     Returns
     -------
@@ -740,12 +744,12 @@ def run_chunk(
         after a stop); ``None`` without ``keep``.
     """
     lw = get_law(law)
-    host = bool(configs)
-    F = np.array([host_force(c, sim.n_steps, sim.dt) for c in configs]) if host else None
+    st = get_structure(structure)
+    F = np.array([st.force_table(c) for c in configs]) if st.inputs else None
     out = simulate_batch(
         lw, X0, P, L, sim, threads=threads, progress=False, structure=structure, F=F
     )
-    names = logged_signals(lw, host)
+    names = logged_signals(lw, structure)
     meta = {"scenario": scenario, "law": lw.name}
     n = out.X.shape[0]
     values = np.full((n, len(keys)), np.nan)
@@ -765,8 +769,8 @@ def run_chunk(
                 res = exc.result
             else:
                 mt = metrics(res)
-                if host:
-                    mt.update(fowt.metrics(res, configs[m]))
+                if st.metrics is not None:
+                    mt.update(st.metrics(res, configs[m]))
                 values[m] = [np.nan if mt.get(k) is None else float(mt[k]) for k in keys]
             for i, s in enumerate(keep):
                 sig = res[s][::decimate]
