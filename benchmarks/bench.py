@@ -252,8 +252,21 @@ def hand_loop(law_fn: Callable, n_law: int, n_signal: int) -> Callable:
     state and the torque on the output grid, as the kernel records its state and signals.
     """
     from tora.layout import (
-        C_MODEL, N_CONTROLLER_INPUT, N_CORE, P_G0, P_G1, P_G2, P_G3, P_MODEL, P_OBSTH, P_OBSX,
-        P_UMAX, S_DTH, S_DX, S_ZTH, S_ZX,
+        C_MODEL,
+        N_CONTROLLER_INPUT,
+        N_CORE,
+        P_G0,
+        P_G1,
+        P_G2,
+        P_G3,
+        P_MODEL,
+        P_OBSTH,
+        P_OBSX,
+        P_UMAX,
+        S_DTH,
+        S_DX,
+        S_ZTH,
+        S_ZX,
     )  # fmt: skip
     from tora.observer import exo_observer_estimate, exo_observer_rhs, levant_rhs
     from tora.plant import plant_rhs
@@ -314,19 +327,27 @@ def hand_loop(law_fn: Callable, n_law: int, n_signal: int) -> Callable:
 def hand_loop_ratio(pr: Prepared, reps: int, t_final: float) -> dict[str, Any]:
     """Warm time of the kernel against :func:`hand_loop` on the same closed loop, one
     trajectory, one thread, in this process; and the largest state difference."""
-    from tora.kernel import _full_form
-
     law = pr.law
-    fn = law.fn if law.form == "full" else _full_form(law, "bench")
+    if law.form == "full":
+        fn = law.fn
+    else:
+        ufn = law.fn
+
+        @numba.njit(inline="always")
+        def fn(t, y, p, X, dX, Y):
+            u = ufn(t, y, p)
+            return u, u, 0
+
     n_signal = len(law.signals) + 5
     run = hand_loop(fn, len(law.states), n_signal)
     n_steps, decim = round(t_final / DT), round(DT_OUT / DT)
-    out_X = np.zeros((n_steps // decim + 1, pr.X0.size))
-    out_u = np.zeros(n_steps // decim + 1)
     L = pr.p_law if pr.p_law.size else np.zeros(1)
+    out_X = np.zeros(0)
 
-    def hand() -> None:
-        run(pr.X0, pr.p, L, n_steps, DT, decim, out_X, out_u)
+    def hand() -> None:  # fresh outputs per call, as the kernel's
+        nonlocal out_X
+        out_X = np.zeros((n_steps // decim + 1, pr.X0.size))
+        run(pr.X0, pr.p, L, n_steps, DT, decim, out_X, np.zeros(n_steps // decim + 1))
 
     hand()
     run_tora(pr, t_final=t_final)

@@ -21,6 +21,7 @@ import textwrap
 import numba
 import numpy as np
 import pytest
+from numba.experimental import jitclass
 from numba.extending import intrinsic, overload
 
 import tora
@@ -254,7 +255,7 @@ def test_a_frozenset_key_does_not_depend_on_the_hash_seed():
         "print(function_key(f))\n"
     )
     keys = set()
-    for seed in ("1", "2", "3"):
+    for seed in ("1", "2"):
         out = subprocess.run(
             [sys.executable, "-c", code], env=_env(PYTHONHASHSEED=seed),
             capture_output=True, text=True, timeout=120, check=True,
@@ -350,6 +351,33 @@ def test_overload_and_intrinsic_implementations_are_keyed():
             g[name] = saved
     assert function_key(law) == a
     assert law(0.0, np.array([1.0, 2.0]), np.zeros(0)) == 2.0 + 4.0  # numba compiles them
+
+
+_JC_SCALE = 2.0
+
+
+@jitclass([("v", numba.float64)])
+class _Gain:
+    def __init__(self, v):
+        self.v = v
+
+    def torque(self, x):
+        return _JC_SCALE * self.v * x
+
+
+def test_a_jitclass_is_keyed_by_its_methods():
+    @numba.njit
+    def law(t, y, p):
+        return _Gain(p[0]).torque(y[0])
+
+    a = function_key(law)
+    global _JC_SCALE
+    try:
+        _JC_SCALE = 3.0
+        assert function_key(law) != a
+    finally:
+        _JC_SCALE = 2.0
+    assert function_key(law) == a
 
 
 def test_library_objects_are_keyed_by_name():

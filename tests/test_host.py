@@ -139,5 +139,5 @@ def test_host_force_table_is_required():
     cfg = tora.Config()
     lw = get_law("none")
     X0 = initial_state(cfg, lw, lw.vector(cfg), "host")
-    with pytest.raises(tora.ConfigError, match="its inputs .* need"):
+    with pytest.raises(tora.ConfigError, match=r"its inputs .* need"):
         simulate_batch(lw, X0, pack(cfg, "host"), lw.vector(cfg), cfg.sim, structure="host")

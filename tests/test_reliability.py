@@ -198,11 +198,6 @@ def test_ctrl_c_while_the_console_script_imports_tora_is_one_line_and_exit_130(t
     assert lib.stderr.rstrip().endswith("KeyboardInterrupt") and "numpy.py" in lib.stderr
 
 
-@pytest.mark.xfail(
-    reason="runpy imports tora/__init__.py before tora/__main__.py runs: needs a handler "
-    "around the package's own imports in tora/__init__.py (python -m tora only)",
-    strict=True,
-)
 def test_ctrl_c_while_python_m_tora_imports_tora_is_one_line_and_exit_130(tmp_path):
     proc = _launch([sys.executable, "-m", "tora", "scenarios"], _interrupting_numpy(tmp_path),
                    tmp_path)  # fmt: skip

@@ -9,6 +9,7 @@ matplotlib's "nearest" cell edges.
 
 from __future__ import annotations
 
+import copy
 import math
 
 import matplotlib
@@ -164,6 +165,7 @@ GRID = {
 
 
 def test_shrink_a_grid_and_a_linked_grid():
+    before = copy.deepcopy(GRID)
     small = shrink(GRID, 2)
     # ceil(9 / 2) = 5 of 9: indices 0, 2, 4, 6, 8; ceil(6 / 2) = 3 of 6: 0, 2.5 -> 2, 5
     assert small["grid"]["initial.x1"] == [X1[i] for i in (0, 2, 4, 6, 8)]
@@ -173,7 +175,7 @@ def test_shrink_a_grid_and_a_linked_grid():
         "disturbance.amplitude_theta": [1.0, 3.0, 6.0],
     }
     assert small["set"] == GRID["set"] and small["scenario"] == GRID["scenario"]
-    assert GRID["grid"]["initial.x1"] == X1 and len(GRID["grid"]["amplitude"]["disturbance.amplitude_x"]) == 6
+    assert GRID == before  # the argument is left alone
     assert shrink(GRID, 1) == GRID and shrink(GRID, 1) is not GRID
     assert points(GRID) == 9 * 3 * 6
     assert points(small) == 5 * 3 * 3

@@ -12,7 +12,6 @@ import subprocess
 import sys
 from pathlib import Path
 
-import control as ct
 import numpy as np
 import pytest
 import toy_structure as toy
@@ -120,28 +119,42 @@ def test_the_user_config_wins_in_the_cli(tmp_path):
 
 
 # --- 3. the python-control closed loop is the simulated one ------------------------------------
+def _rk4_on(sys_, name, t_final, dt, **kw):
+    """A numpy RK4 loop on python-control's update function, the inputs at the stage
+    times from :func:`tora.closedloop.input_signals`: an integrator that is not the kernel's,
+    on the system as python-control sees it."""
+    n = round(t_final / dt)
+    U = tora.closedloop.input_signals(name, np.arange(2 * n + 1) * (dt / 2), t_final=t_final, **kw)
+    x = tora.initial_state(name, t_final=t_final, **kw)
+    xs = [x.copy()]
+    for k in range(n):
+        k1 = sys_.updfcn(k * dt, x, U[:, 2 * k], {})
+        k2 = sys_.updfcn((k + 0.5) * dt, x + dt / 2 * k1, U[:, 2 * k + 1], {})
+        k3 = sys_.updfcn((k + 0.5) * dt, x + dt / 2 * k2, U[:, 2 * k + 1], {})
+        k4 = sys_.updfcn((k + 1) * dt, x + dt * k3, U[:, 2 * k + 2], {})
+        x = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        xs.append(x.copy())
+    return np.array(xs)
+
+
 def test_closed_loop_of_a_host_scenario_has_its_states_and_force():
-    """closed_loop_nlsys("fowt-lqr") integrated by scipy reproduces run_scenario: the host's
-    states and the wave force as an input (tolerance from the step-halving difference)."""
-    t_final = 3.0
-    kw = {"t_final": t_final, "waves": {"kind": "harmonic", "height": 2.0, "Tp": 8.0}}
-    res = tora.run_scenario("fowt-lqr", **kw)
-    half = tora.run_scenario("fowt-lqr", dt=res.meta["dt"] / 2, **kw)
-    sys_ = tora.closed_loop_nlsys("fowt-lqr", **kw)
+    """closed_loop_nlsys("fowt-lqr") has the host's states and the wave force as an input,
+    and integrating it reproduces run_scenario. (An adaptive solver cannot be the second
+    integrator here: the loop starts at rest, where Levant's sqrt|e| sign(e) is not smooth.)"""
+    t_final, dt = 1.0, 1e-4
+    kw = {"waves": {"kind": "harmonic", "height": 2.0, "Tp": 8.0}}
+    res = tora.run_scenario("fowt-lqr", t_final=t_final, dt_out=dt, **kw)
+    sys_ = tora.closed_loop_nlsys("fowt-lqr", t_final=t_final, **kw)
     assert sys_.state_labels[-2:] == ["X", "X_dot"]
     assert sys_.input_labels == ["w_x", "w_theta", "F"]
-    T = np.linspace(0.0, t_final, round(t_final / res.meta["dt"]) + 1)
-    U = tora.closedloop.input_signals("fowt-lqr", T, **kw)
-    resp = ct.input_output_response(
-        sys_, T, U, tora.initial_state("fowt-lqr", **kw), t_eval=res.t,
-        solve_ivp_method="LSODA", solve_ivp_kwargs={"rtol": 1e-10, "atol": 1e-13},
-    )  # fmt: skip
-    for name in ("x1", "x3", "X"):
-        rk4_err = np.max(np.abs(res[name] - half[name]))
-        got = resp.states[sys_.state_labels.index(name)]
+    assert sys_.output_labels[-2:] == ["F", "a_host"]
+    xs = _rk4_on(sys_, "fowt-lqr", t_final, dt, **kw)
+    for name in ("x1", "x3", "X", "X_dot"):
+        got = xs[:, sys_.state_labels.index(name)]
         scale = np.max(np.abs(res[name]))
-        assert scale > 1e-5, name
-        np.testing.assert_allclose(got, res[name], rtol=0, atol=20 * rk4_err + 1e-6 * scale)
+        assert scale > 1e-6, name
+        # the same RK4 in another arithmetic order: rounding only
+        np.testing.assert_allclose(got, res[name], rtol=0, atol=1e-9 * scale, err_msg=name)
 
 
 def test_closed_loop_params_are_honoured_or_refused():
@@ -153,7 +166,7 @@ def test_closed_loop_params_are_honoured_or_refused():
     b = sys_.updfcn(0.0, X, u, {"host.K_h": 2 * tora.Config().host.K_h})
     # X'' = -K_h X / (M_h + m) (cart and rotor locked): doubling K_h doubles it
     assert b[-1] == pytest.approx(2 * a[-1], rel=1e-12)
-    with pytest.raises(tora.ConfigError, match="TABLE.KEY"):
+    with pytest.raises(tora.ConfigError, match=r"TABLE\.KEY"):
         sys_.updfcn(0.0, X, u, {"K_h": 1.0})
 
 
@@ -170,7 +183,7 @@ def test_a_toy_structure_runs_everywhere_and_conserves_energy(tmp_path, monkeypa
     """tests/toy_structure.py: run_scenario, run_batch, the python-control loop, a sweep and
     the results cache; with u = 0 the energy changes by the work of the force only."""
     res = tora.run_scenario(toy.SCENARIO, dt_out=1e-4)
-    assert res.names[-5:] == ("q1", "v1", "q2", "v2", "F1")
+    assert list(res.names[-5:]) == ["q1", "v1", "q2", "v2", "F1"]
     assert np.ptp(res["q2"]) > 1e-4  # the masses really move
     H = toy.energy(res)
     power = res["F1"] * res["v1"]  # u = 0 under law "none"
@@ -183,14 +196,10 @@ def test_a_toy_structure_runs_everywhere_and_conserves_energy(tmp_path, monkeypa
     sys_ = tora.closed_loop_nlsys(toy.SCENARIO)
     assert sys_.input_labels == ["w_x", "w_theta", "F1"]
     assert sys_.state_labels[-4:] == ["q1", "v1", "q2", "v2"]
-    T = np.linspace(0.0, 1.0, 10001)
-    resp = ct.input_output_response(
-        sys_, T, tora.closedloop.input_signals(toy.SCENARIO, T), tora.initial_state(toy.SCENARIO),
-        solve_ivp_method="LSODA", solve_ivp_kwargs={"rtol": 1e-10, "atol": 1e-12},
-    )  # fmt: skip
-    short = tora.run_scenario(toy.SCENARIO, t_final=1.0)
-    got = np.interp(short.t, T, resp.states[sys_.state_labels.index("q2")])
-    np.testing.assert_allclose(got, short["q2"], rtol=0, atol=1e-7)
+    short = tora.run_scenario(toy.SCENARIO, t_final=0.5, dt_out=1e-4)
+    xs = _rk4_on(sys_, toy.SCENARIO, 0.5, 1e-4)
+    got = xs[:, sys_.state_labels.index("q2")]
+    np.testing.assert_allclose(got, short["q2"], rtol=0, atol=1e-9 * np.max(np.abs(short["q2"])))
     # a sweep: each point is the single run
     from tora.sweep import sweep
 
@@ -218,7 +227,7 @@ def test_bad_structures_are_refused():
     dyn = toy.toy_dynamics
     with pytest.raises(tora.structures.StructureError, match="already registered"):
         tora.register_structure("tora", dyn)
-    with pytest.raises(tora.structures.StructureError, match="numba.njit"):
+    with pytest.raises(tora.structures.StructureError, match=r"numba\.njit"):
         tora.register_structure("bad", lambda *a: None)
     with pytest.raises(tora.structures.StructureError, match="no unit"):
         tora.register_structure("bad", dyn, states=("q",))
@@ -226,3 +235,64 @@ def test_bad_structures_are_refused():
         tora.register_structure("bad", dyn, inputs=("F",))
     with pytest.raises(tora.ConfigError, match="unknown structure"):
         tora.structures.get_structure("nope")
+
+
+# --- 5. host closed loops against scipy's DOP853 on tora.host.nlsys ----------------------------
+def _chirp_csv(path: Path, t_final: float) -> Path:
+    """A linear chirp force, 0.5 -> 3 Hz over the run (N), sampled finely enough that the
+    kernel's linear interpolation and np.interp agree to rounding."""
+    t = np.linspace(0.0, t_final, 200001)
+    f = 0.2 * np.sin(2 * np.pi * (0.5 * t + 0.5 * (3.0 - 0.5) / t_final * t**2))
+    np.savetxt(path, np.column_stack([t, f]), delimiter=",", header="t,force", comments="")
+    return path
+
+
+@pytest.mark.parametrize("force", ["harmonic", "chirp"])
+@pytest.mark.parametrize("name", ["fowt-lqr", "fowt-absorber"])
+def test_host_closed_loops_match_dop853_on_the_plant_model(name, force, tmp_path):
+    """The kernel's RK4 run of a host loop against scipy's DOP853 (rtol 1e-11) on
+    tora.host.nlsys, the plant alone, closed by the law's own compiled function called from
+    Python on the exact state (no observer enters these two laws); the force is the same
+    function of time. Tolerance: 50 x RK4's step-halving difference."""
+    from scipy.integrate import solve_ivp
+
+    from tora.host import nlsys
+    from tora.layout import C_MODEL, N_CONTROLLER_INPUT
+
+    t_final = 4.0
+    if force == "harmonic":
+        kw = {"waves": {"kind": "harmonic", "height": 3.0, "Tp": 6.0}}
+    else:
+        kw = {"waves": {"kind": "csv", "file": str(_chirp_csv(tmp_path / "c.csv", t_final))}}
+    res = tora.run_scenario(name, t_final=t_final, **kw)
+    half = tora.run_scenario(name, t_final=t_final, dt=res.meta["dt"] / 2, **kw)
+    pr = prepare(name, t_final=t_final, **kw)
+    cfg, law = pr.config, pr.law
+    plant = nlsys(cfg)
+    grid = np.arange(pr.F.size) * (cfg.sim.dt / 2)
+    y = np.zeros(N_CONTROLLER_INPUT + 2)
+    y[C_MODEL : C_MODEL + 5] = [getattr(cfg.controller_model, k) for k in tora.layout.MODEL_KEYS]
+
+    def rhs(t, q):
+        y[:4] = q[:4]
+        y[N_CONTROLLER_INPUT:] = q[4:]
+        u = float(np.clip(law.fn(t, y, pr.p_law), -cfg.sim.u_max, cfg.sim.u_max))
+        return plant.updfcn(t, q, np.array([u, np.interp(t, grid, pr.F)]), {})
+
+    def dop853(rtol):
+        sol = solve_ivp(
+            rhs, (0.0, t_final), np.zeros(6), method="DOP853", t_eval=res.t, rtol=rtol,
+            atol=rtol * 1e-3, max_step=cfg.sim.dt * 20,
+        )  # fmt: skip
+        assert sol.success
+        return sol.y
+
+    ref, finer = dop853(1e-11), dop853(1e-12)
+    for i, s in enumerate(("x1", "x2", "x3", "x4", "X", "X_dot")):
+        # each method's own error: RK4's by step halving, DOP853's by a 10x tighter run
+        # (the absorber's force clip is a kink that DOP853 steps across)
+        err = np.max(np.abs(res[s] - half[s])) + np.max(np.abs(ref[i] - finer[i]))
+        scale = np.max(np.abs(res[s]))
+        assert scale > 0, s
+        np.testing.assert_allclose(finer[i], res[s], rtol=0, atol=50 * err + 1e-12 * scale,
+                                   err_msg=s)  # fmt: skip

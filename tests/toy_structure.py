@@ -101,8 +101,11 @@ def register() -> None:
     if SCENARIO not in tora.SCENARIOS:
         tora.scenarios.register(
             tora.scenarios.Scenario(
-                SCENARIO, "toy: the TORA on the second of two masses", "none",
-                disturbed=False, structure=NAME,
+                SCENARIO,
+                "toy: the TORA on the second of two masses",
+                "none",
+                disturbed=False,
+                structure=NAME,
                 tables={"sim": {"t_final": 2.0}, "initial": {"x1": 0.02, "x3": 0.1}},
             )
         )

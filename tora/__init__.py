@@ -7,14 +7,24 @@ The submodules (``tora.metrics``, ``tora.linear``, ...) are loaded on first use.
 from __future__ import annotations
 
 import importlib
+import sys
 from typing import Any
 
-from .laws import model_terms
-from .params import Config, ConfigError, load_config
-from .registry import LAWS, Law, LawError, register_law, unregister_law
-from .result import Result, SimulationError
-from .scenarios import SCENARIOS, run_batch, run_scenario
-from .structures import STRUCTURES, Structure, register_structure
+try:
+    from .laws import model_terms
+    from .params import Config, ConfigError, load_config
+    from .registry import LAWS, Law, LawError, register_law, unregister_law
+    from .result import Result, SimulationError
+    from .scenarios import SCENARIOS, run_batch, run_scenario
+    from .structures import STRUCTURES, Structure, register_structure
+except KeyboardInterrupt:
+    # `python -m tora` imports this package before tora/__main__.py can catch Ctrl-C: the
+    # CLI's one line and exit 130 there; a library import still raises
+    _argv = getattr(sys, "orig_argv", [])
+    if "-m" in _argv and _argv[_argv.index("-m") + 1 : _argv.index("-m") + 2] == ["tora"]:
+        print("tora: interrupted", file=sys.stderr)
+        raise SystemExit(130) from None
+    raise
 
 __version__ = "0.2.0"
 

@@ -24,6 +24,7 @@ from .params import Config
 from .result import Result, SimulationError, signal
 from .runs import Runs
 from .scenarios import SCENARIOS, run_batch
+from .units import METRICS, metric_unit
 from .verdicts import CLAIMS_FILE, NONE_PIN, NOT, credit, load_claims, verdict_of
 
 __all__ = [
@@ -433,8 +434,8 @@ def measured_unit(claim: dict, key: str) -> str:
         return "x |s(0)|"
     if check == "initial_conditions":
         return "x nominal residual" if k == "single_worst_spread" else "of runs"
-    if k.startswith("chattering_u"):
-        return "N m/s"
+    if k in METRICS:  # a metric of a run: its registered unit
+        return metric_unit(k)
     if k.startswith(("residual_ratio", "residual_improvement")):
         return "x"
     if k.startswith(("band", "smc_residual", "smc_nodist_residual", "dosmc_residual")):

@@ -30,9 +30,10 @@ import numpy as np
 
 from . import fmt
 from .params import ConfigError, apply_sets, describe_config, load_config
-from .result import UNITS, SimulationError, write_atomic
+from .result import SimulationError, write_atomic
 from .scenarios import SCENARIOS, run_scenario, scenario
 from .structures import get_structure
+from .units import metric_unit, signal_unit
 
 EXIT_OK = 0
 EXIT_DIVERGED = 1
@@ -147,32 +148,6 @@ def _with_unit(v: float | None, unit: str, none: str = "not settled") -> str:
     return fmt.value(v, unit, none=none)
 
 
-_HOST_UNITS = {
-    "duration": "s", "t_skip": "s", "host_rms": "m", "host_peak": "m", "host_reduction": "1",
-    "host_vel_rms": "m/s", "host_acc_peak": "m/s^2", "host_acc_rms": "m/s^2", "del_host": "N",
-    "stroke_peak": "m", "torque_peak": "N m", "torque_rms": "N m", "actuator_energy": "J",
-    "actuator_energy_positive": "J",
-}  # fmt: skip
-
-
-def _metric_unit(key: str) -> str:
-    if key in _HOST_UNITS:
-        return _HOST_UNITS[key]
-    if key.startswith("settling_time") or key in ("t_final", "diverged_at"):
-        return "s"
-    if key.startswith("chattering_u"):
-        return "N m/s"
-    if key.startswith(("peak_u", "rms_u")):
-        return "N m"
-    if key.endswith("_x1"):
-        return "m"
-    if key.endswith("_theta") and not key.startswith("residual_sigma"):
-        return "rad/s" if key.startswith("residual_ew") else "rad"
-    if key == "residual_ew_x":
-        return "m/s"
-    return ""  # surfaces: their own units
-
-
 def _human(key: str, value: Any) -> str:
     if isinstance(value, bool):
         return "yes" if value else "no"
@@ -181,9 +156,11 @@ def _human(key: str, value: Any) -> str:
             return "not settled"
         return "not logged" if key.startswith(("peak_u", "rms_u", "chattering_u")) else "n/a"
     if isinstance(value, dict):
-        return ", ".join(f"{k} {_with_unit(v, UNITS.get(k, ''), 'n/a')}" for k, v in value.items())
+        return ", ".join(
+            f"{k} {_with_unit(v, signal_unit(k, ''), 'n/a')}" for k, v in value.items()
+        )
     if isinstance(value, float | int):
-        return _with_unit(value, _metric_unit(key))
+        return _with_unit(value, metric_unit(key))
     return str(value)
 
 
@@ -407,7 +384,7 @@ def _cmd_plot(args: argparse.Namespace) -> int:
     axes = fig.subplots(len(names), 1, sharex=True, squeeze=False)[:, 0]
     for ax, s in zip(axes, names, strict=True):
         ax.plot(res.t, res[s], lw=1.0)
-        unit = UNITS.get(s)
+        unit = signal_unit(s)
         label = "theta (x3)" if s == "theta" else s
         ax.set_ylabel(f"{label} [{unit}]" if unit else label)
         ax.grid(True, alpha=0.4)

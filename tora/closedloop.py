@@ -367,8 +367,6 @@ def input_signals(
     grid = np.arange(2 * sim.n_steps + 1) * (sim.dt / 2)
     table = pr.F.reshape(grid.size, len(st.inputs))
     if t.size and (t.min() < 0.0 or t.max() > grid[-1] * (1 + 1e-12)):
-        raise ConfigError(
-            f"input_signals({name!r}): t must lie in [0, t_final = {grid[-1]:g} s]"
-        )
+        raise ConfigError(f"input_signals({name!r}): t must lie in [0, t_final = {grid[-1]:g} s]")
     rows = [np.interp(t, grid, table[:, j]) for j in range(len(st.inputs))]
     return np.vstack([w, *rows])

@@ -20,6 +20,7 @@ import rainflow
 from scipy import integrate
 
 from .metrics import peak, rms
+from .units import register_metric
 
 __all__ = [
     "WOHLER_STEEL",
@@ -254,3 +255,13 @@ def host_metrics(
         out["actuator_energy"] = float(integrate.trapezoid(np.abs(power), tt))
         out["actuator_energy_positive"] = float(integrate.trapezoid(np.maximum(power, 0.0), tt))
     return out
+
+
+# the units of host_metrics' keys (tora.units)
+for _key, _unit in (
+    ("duration", "s"), ("host_rms", "m"), ("host_peak", "m"), ("host_reduction", "1"),
+    ("host_vel_rms", "m/s"), ("host_acc_peak", "m/s^2"), ("host_acc_rms", "m/s^2"),
+    ("del_host", "N"), ("stroke_peak", "m"), ("torque_peak", "N m"), ("torque_rms", "N m"),
+    ("actuator_energy", "J"), ("actuator_energy_positive", "J"),
+):  # fmt: skip
+    register_metric(_key, _unit)

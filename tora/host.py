@@ -48,6 +48,7 @@ from .layout import (
 )
 from .params import Config
 from .structures import register_structure
+from .units import register_metric
 from .waves import host_force, validate_force
 
 if TYPE_CHECKING:
@@ -77,6 +78,7 @@ HOST_PARAMS = ("M_h", "K_h", "c_h", "c_x", "k", "lock_cart", "lock_rotor")
 H_MH, H_KH, H_CH, H_CX, H_KX, H_LOCK_CART, H_LOCK_ROTOR = range(len(HOST_PARAMS))
 P_HOST = P_STRUCTURE
 T_SKIP = 20.0  # s (model scale, ~110 s full scale): the start-up transient left out of the metrics
+register_metric("t_skip", "s", "start of the metrics' window")
 
 
 def host_damping(M_h: float, K_h: float, zeta_h: float) -> float:

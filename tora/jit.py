@@ -60,7 +60,7 @@ _SRC = Path(__file__).resolve().parent
 # module here when it gains compiled code (a test checks this).
 COMPILED_MODULES = (
     "jit", "layout", "params", "plant", "observer", "noise", "laws", "registry", "kernel",
-    "host", "fowt",
+    "structures", "host", "fowt",
 )  # fmt: skip
 
 # Inlined helpers: compiled into their callers, never cached on their own.
@@ -128,7 +128,8 @@ _STDLIB = tuple(
     str(Path(sysconfig.get_paths()[k]).resolve()) for k in ("stdlib", "platstdlib")
 )  # fmt: skip
 _library_dirs: dict[str, bool] = {}
-_GLOBAL_OPS = frozenset({"LOAD_GLOBAL", "LOAD_NAME"})
+# LOAD_FROM_DICT_OR_GLOBALS: a class body inside a function, from Python 3.12
+_GLOBAL_OPS = frozenset({"LOAD_GLOBAL", "LOAD_NAME", "LOAD_FROM_DICT_OR_GLOBALS"})
 # ``a.b``: LOAD_ATTR; ``a.b(...)``: LOAD_METHOD up to 3.11, LOAD_ATTR with a flag from 3.12
 _ATTR_OPS = frozenset({"LOAD_ATTR", "LOAD_METHOD"})
 _SCALARS = (bool, int, float, complex, str, bytes)
@@ -189,6 +190,11 @@ def _numba_py_func(obj) -> types.FunctionType | None:
         if isinstance(fn, types.FunctionType):
             return fn
     return None
+
+
+def _is_jitclass(cls: type) -> bool:
+    base = sys.modules.get("numba.experimental.jitclass.base")  # imported by jitclass only
+    return base is not None and isinstance(cls, base.JitClassType)
 
 
 def _kind(obj) -> str:
@@ -377,6 +383,15 @@ class _Key:
             module = obj.__module__
             if _is_library(module):
                 self.put("class", _library_name(obj, module))
+            elif _is_jitclass(obj):  # numba.experimental.jitclass: its code as loaded
+                if not self.seen(obj):
+                    ct = obj.class_type
+                    self.put("jitclass", module, obj.__qualname__, list(ct.struct.items()))
+                    for table in (ct.methods, ct.jit_props, ct.jit_static_methods):
+                        for name, item in sorted(table.items()):
+                            self.put(name)
+                            for fn in item.values() if isinstance(item, dict) else (item,):
+                                self.value(fn, what, reader, inside)
             elif issubclass(obj, enum.Enum):  # its members as loaded
                 if not self.seen(obj):
                     self.put("enum class", module, obj.__qualname__, obj.__bases__)
@@ -428,6 +443,7 @@ class _Key:
         cells = dict(zip(code.co_freevars, fn.__closure__ or (), strict=True))
         g = fn.__globals__
         b = getattr(fn, "__builtins__", None) or builtins.__dict__
+        b = vars(b) if isinstance(b, types.ModuleType) else b
         for where, chain in _reads(code):
             name = chain[0]
             if where == "closure":

@@ -51,6 +51,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 from numba import types as nbtypes
+from numba.core.registry import CPUDispatcher
 from numba.extending import intrinsic
 
 from .jit import cached_kernel, function_key
@@ -102,7 +103,6 @@ from .layout import (
 from .noise import gaussian
 from .observer import disturbance, exo_observer_estimate, exo_observer_rhs, levant_rhs
 from .params import ConfigError, Sim
-from .plant import plant_rhs
 from .registry import Law, get_law
 from .structures import STRUCTURES, Structure, get_structure
 
@@ -182,7 +182,8 @@ def structure_key(structure: Structure) -> str:
 
 
 def _tag(law: Law, structure: Structure) -> str:
-    key = f"{law.form}:{structure_key(structure)}:{law.states}:{law.signals}:{function_key(law.fn)}"
+    key = f"{law.form}:{structure_key(structure)}:{law.states}:{law.signals}:"
+    key += function_key(law.fn, strict=law.form != "python")  # a Python law is never cached
     return hashlib.sha256(key.encode()).hexdigest()[:12]
 
 
@@ -212,17 +213,34 @@ def _unowned(typingctx, arr):
     return arr(arr), codegen
 
 
+def _inlined(fn, tag: str):
+    """``fn`` (a compiled law or structure dynamics) inlined into the kernel at numba-IR
+    level, so that its arguments (arrays: seven machine words each) are not passed through
+    a call 16 times a step. Same arithmetic (``fastmath`` off, numpy's error model: a
+    division by zero gives inf or nan, which the kernel reports); a function compiled with
+    other options (``fastmath``, ``parallel``) is called as it is."""
+    if not isinstance(fn, CPUDispatcher):
+        return fn
+    opts = fn.targetoptions
+    if opts.get("fastmath") or opts.get("parallel") or opts.get("forceobj"):
+        return fn
+    return numba.njit(inline="always", cache=False, fastmath=False, error_model="numpy")(
+        _twin(fn.py_func, tag)
+    )
+
+
 def _full_form(law: Law, tag: str):
     """The law's function in the full form ``(t, y, p, X, dX, Y) -> (u_cart, u_rotor, status)``."""
     fn = law.fn
     _njit_closure, _njit_plain = _compilers(tag)
     if law.form == "full":
-        return fn
+        return _inlined(fn, tag)
     if law.form == "simple":
+        ufn = _inlined(fn, tag)
 
         @_njit_closure
         def simple(t, y, p, X, dX, Y):
-            u = fn(t, y, p)
+            u = ufn(t, y, p)
             return u, u, OK
 
         return simple
@@ -244,7 +262,7 @@ def _build(law: Law, structure: Structure):
     chunked batch (RK4 or Dormand-Prince)."""
     tag = _tag(law, structure)
     law_fn = _full_form(law, tag)
-    dynamics = structure.dynamics
+    dynamics = _inlined(structure.dynamics, tag)
     _njit_closure, _njit = _compilers(tag)
     n_law = len(law.states)
     s0 = N_CORE + n_law  # the structure's own states follow the law's
@@ -255,15 +273,19 @@ def _build(law: Law, structure: Structure):
     n_meas = len(structure.measured)
     meas = np.array([structure.states.index(m) for m in structure.measured] or [0], np.int64)
     n_y = N_CONTROLLER_INPUT + n_meas
+    two_inputs = law.two_inputs
 
     @_njit_closure
-    def rhs(t, X, w_x, w_th, F, f, P, L, nz, noisy, dX, Y, y):
+    def rhs(t, X, w_x, w_th, F, f, P, L, nz, noisy, dX, Y, y, rec):
         """The closed loop: ``dX`` and the signals ``Y`` at ``(t, X)`` under the true ``w``
         and the structure's inputs ``F[f:f + n_in]``.
 
         ``nz`` is the measurement noise held for this evaluation; ``y`` the law's input
-        vector, whose ``[model]`` slots the caller has filled (:func:`fill_model`). Returns
-        ``(status, u_cart, u_rotor)``.
+        vector, whose ``[model]`` slots the caller has filled (:func:`fill_model`); ``rec``
+        (a constant at each call) says whether the core signals are wanted: the stages of
+        RK4 after the first skip the stores, which would make every later load of ``X`` and
+        ``P`` a reload. Returns ``(status, u_cart, u_rotor, nf)``: ``nf`` is nan when a
+        torque was not finite (:func:`torque_status`).
         """
         for i in range(n_state):
             dX[i] = 0.0
@@ -279,20 +301,33 @@ def _build(law: Law, structure: Structure):
         for i in range(n_meas):
             y[C_MEASURED + i] = X[s0 + meas[i]]
         u_c, u_r, status = law_fn(t, y, L, X, dX, Y)
-        if status == OK and not (math.isfinite(u_c) and math.isfinite(u_r)):
-            status = BAD_TORQUE
         u_max = P[P_UMAX]
-        u_c = max(-u_max, min(u_max, u_c))
-        u_r = max(-u_max, min(u_max, u_r))
-        Y[Y_U] = u_c
+        # nf is nan when a torque is not finite (inf * 0, nan * 0), else 0: no branch here,
+        # the caller turns it into BAD_TORQUE (torque_status)
+        if two_inputs:
+            nf = u_c * 0.0 + u_r * 0.0
+            u_c = max(-u_max, min(u_max, u_c))
+            u_r = max(-u_max, min(u_max, u_r))
+        else:  # one torque: the law returned it twice
+            nf = u_c * 0.0
+            u_c = max(-u_max, min(u_max, u_c))
+            u_r = u_c
+        if rec:
+            Y[Y_U] = u_c
         dynamics(t, X, s0, u_c, u_r, w_x, w_th, F, f, P, dX, Y, g0)
         exo_observer_rhs(X, S_ZX, m1, m2, P, P_OBSX, dX)
         exo_observer_rhs(X, S_ZTH, m3, m4, P, P_OBSTH, dX)
         dX[S_DX], dX[S_DX + 1] = levant_rhs(X[S_DX], X[S_DX + 1], w_hat_x, P[P_G0], P[P_G1])
         dX[S_DTH], dX[S_DTH + 1] = levant_rhs(X[S_DTH], X[S_DTH + 1], w_hat_th, P[P_G2], P[P_G3])
-        Y[Y_WX], Y[Y_WTH] = w_x, w_th
-        Y[Y_WHX], Y[Y_WHTH] = w_hat_x, w_hat_th
-        return status, u_c, u_r
+        if rec:
+            Y[Y_WX], Y[Y_WTH] = w_x, w_th
+            Y[Y_WHX], Y[Y_WHTH] = w_hat_x, w_hat_th
+        return status, u_c, u_r, nf
+
+    @_njit_closure
+    def torque_status(st, nf):
+        """The law's status, or BAD_TORQUE when it said OK of a torque that is not finite."""
+        return BAD_TORQUE if st == OK and nf != 0.0 else st
 
     @_njit_closure
     def fill_model(y, P):
@@ -313,13 +348,16 @@ def _build(law: Law, structure: Structure):
 
     @_njit_closure
     def check(X, bound):
-        bad = OK
-        for i in range(n_state):
-            if not math.isfinite(X[i]):
-                bad = NONFINITE
-            elif i < N_PLANT and abs(X[i]) > bound and bad == OK:  # the bound is on the plant
-                bad = BOUND
-        return bad
+        """NONFINITE if any state is not finite, else BOUND if the plant's exceeds the bound."""
+        acc = 0.0
+        for i in range(n_state):  # inf * 0 and nan * 0 are nan: one branch for the whole state
+            acc += X[i] * 0.0
+        if acc != 0.0:
+            return NONFINITE
+        for i in range(N_PLANT):  # the bound is on the plant
+            if abs(X[i]) > bound:
+                return BOUND
+        return OK
 
     @_njit_closure
     def rk4_point(Xs, X, K, s, dt, lo, hi):
@@ -337,6 +375,17 @@ def _build(law: Law, structure: Structure):
                 _RK4_B[0] * K[0, i] + _RK4_B[1] * K[1, i] + _RK4_B[2] * K[2, i]
                 + _RK4_B[3] * K[3, i]
             )  # fmt: skip
+
+    @_njit_closure
+    def stage(s, X, Xs, K, k, t, dt, Ft, P, L, nz, noisy, Yscratch, y):
+        """RK4 stage ``s`` (1, 2, 3) of the continuous loop into ``K[s]``: the law's status and
+        the torque's ``nf`` (:func:`rhs`)."""
+        ts = t + _RK4_C[s] * dt
+        rk4_point(Xs, X, K, s, dt, 0, n_state)
+        w_x, w_th = disturbance(ts, P)
+        f = (2 * k + _RK4_HALF[s]) * n_in
+        st, _, _, nf = rhs(ts, Xs, w_x, w_th, Ft, f, P, L, nz, noisy, K[s], Yscratch, y, False)
+        return st, nf
 
     @_njit
     def advance(X_, P_, L_, F_, k0, k1, n_steps, dt, decim, period, noisy,
@@ -371,26 +420,28 @@ def _build(law: Law, structure: Structure):
                     Yr[i] = 0.0
                 if noisy:
                     draw(P, k, nz, noisy)
-                status = OK
-                for s in range(4):
-                    ts = t + _RK4_C[s] * dt
-                    f = (2 * k + _RK4_HALF[s]) * n_in
-                    w_x, w_th = disturbance(ts, P)
-                    if s == 0:  # k1 at (t, X): also the recorded sample
-                        status, _, _ = rhs(t, X, w_x, w_th, Ft, f, P, L, nz, noisy, K[0], Yr, y)
-                        if k % decim == 0:
-                            j = k // decim
-                            out_X[j, :] = X
-                            out_Y[j, :] = Yr
-                        if status != OK:
-                            X_stop[:] = X
-                            return status, k
-                        if k == n_steps:
-                            return OK, n_steps
-                    else:
-                        rk4_point(Xs, X, K, s, dt, 0, n_state)
-                        st, _, _ = rhs(ts, Xs, w_x, w_th, Ft, f, P, L, nz, noisy, K[s], Yscratch, y)
-                        status = max(status, st)
+                w_x, w_th = disturbance(t, P)  # k1 at (t, X): also the recorded sample
+                status, _, _, nf = rhs(
+                    t, X, w_x, w_th, Ft, 2 * k * n_in, P, L, nz, noisy, K[0], Yr, y, True
+                )
+                status = torque_status(status, nf)
+                if k % decim == 0:
+                    j = k // decim
+                    out_X[j, :] = X
+                    out_Y[j, :] = Yr
+                if status != OK:
+                    X_stop[:] = X
+                    return status, k
+                if k == n_steps:
+                    return OK, n_steps
+                # k2, k3, k4: the stages written out, each a constant row of the tableau
+                st1, nf1 = stage(1, X, Xs, K, k, t, dt, Ft, P, L, nz, noisy, Yscratch, y)
+                st2, nf2 = stage(2, X, Xs, K, k, t, dt, Ft, P, L, nz, noisy, Yscratch, y)
+                st3, nf3 = stage(3, X, Xs, K, k, t, dt, Ft, P, L, nz, noisy, Yscratch, y)
+                if st1 != OK or st2 != OK or st3 != OK or nf1 + nf2 + nf3 != 0.0:
+                    status = max(
+                        torque_status(st1, nf1), torque_status(st2, nf2), torque_status(st3, nf3)
+                    )
                 if status != OK:
                     X_stop[:] = X
                     return status, k
@@ -402,9 +453,10 @@ def _build(law: Law, structure: Structure):
                     for i in range(n_signal):
                         Yr[i] = 0.0
                     draw(P, k // period, nz, noisy)
-                    status, hold[0], hold[1] = rhs(
-                        t, X, w_x, w_th, Ft, 2 * k * n_in, P, L, nz, noisy, K[0], Yr, y
+                    status, hold[0], hold[1], nf = rhs(
+                        t, X, w_x, w_th, Ft, 2 * k * n_in, P, L, nz, noisy, K[0], Yr, y, True
                     )
+                    status = torque_status(status, nf)
                 Yr[Y_WX], Yr[Y_WTH] = w_x, w_th
                 # k1 of the mechanical states (the TORA's and the structure's) under the held
                 # torque, with the structure's signals of this step; the controller's slots
@@ -514,7 +566,8 @@ def _build(law: Law, structure: Structure):
         n_out = out_X.shape[0]
         j = 0 if k0 == 0 else math.floor(t / t_out + 1e-9) + 1
         w_x, w_th = disturbance(t, P)
-        st, _, _ = rhs(t, X, w_x, w_th, Ft, 0, P, L, nz, False, K[0], Yr, y)
+        st, _, _, nf = rhs(t, X, w_x, w_th, Ft, 0, P, L, nz, False, K[0], Yr, y, True)
+        st = torque_status(st, nf)
         if j == 0:
             out_X[0, :] = X
             out_Y[0, :] = Yr
@@ -532,8 +585,10 @@ def _build(law: Law, structure: Structure):
                         acc += _A[s, r] * K[r, i]
                     Xs[i] = X[i] + h * acc
                 w_x, w_th = disturbance(t + _C[s] * h, P)
-                st, _, _ = rhs(t + _C[s] * h, Xs, w_x, w_th, Ft, 0, P, L, nz, False, K[s], Yr, y)
-                status = max(status, st)
+                st, _, _, nf = rhs(
+                    t + _C[s] * h, Xs, w_x, w_th, Ft, 0, P, L, nz, False, K[s], Yr, y, False
+                )
+                status = max(status, torque_status(st, nf))
             if status != OK:
                 X_stop[:] = X
                 return status, int(t / dt)
@@ -566,7 +621,7 @@ def _build(law: Law, structure: Structure):
                     w_x, w_th = disturbance(j * t_out, P)
                     for i in range(n_signal):
                         Yr[i] = 0.0
-                    rhs(j * t_out, Xs, w_x, w_th, Ft, 0, P, L, nz, False, Kd, Yr, y)
+                    rhs(j * t_out, Xs, w_x, w_th, Ft, 0, P, L, nz, False, Kd, Yr, y, True)
                     out_X[j, :] = Xs
                     out_Y[j, :] = Yr
                     j += 1
@@ -598,8 +653,8 @@ def _build(law: Law, structure: Structure):
         Y = np.zeros(n_signal)
         y = np.zeros(n_y)
         fill_model(y, P)
-        status, _, _ = rhs(t, X, w_x, w_th, F, 0, P, L, nz, True, dX, Y, y)
-        return dX, Y, status
+        status, _, _, nf = rhs(t, X, w_x, w_th, F, 0, P, L, nz, True, dX, Y, y, True)
+        return dX, Y, torque_status(status, nf)
 
     return _twin(advance_batch, tag), _twin(rhs_python, tag), n_state, n_signal
 

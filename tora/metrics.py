@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from .result import Result, SimulationError
+from .units import register_metric
 
 __all__ = [
     "RESIDUAL_WINDOW",
@@ -216,3 +217,18 @@ def diverged_metrics(exc: SimulationError) -> dict[str, Any]:
         "reason": exc.reason,
         "state": exc.state,
     }
+
+
+# --- the units of the keys above (tora.units: the CLI, the claims, sweep files) -------------
+for _key, _unit in (
+    ("settling_time_x1", "s"), ("settling_time_theta", "s"),
+    ("residual_x1", "m"), ("residual_theta", "rad"), ("peak_x1", "m"), ("peak_theta", "rad"),
+    *((f"{m}_u{k}", "N m") for m in ("peak", "rms") for k in ("", "_x", "_theta")),
+    *((f"chattering_u{k}", "N m/s") for k in ("", "_x", "_theta")),
+    ("residual_ew_x", "m/s"), ("residual_ew_theta", "rad/s"),
+    ("settling_time_ew_x", "s"), ("settling_time_ew_theta", "s"),
+    *((f"residual_{s}", "") for s in ("sigma_x", "sigma_theta", "sigma_T")),  # its own units
+    *((f"settling_time_{s}", "s") for s in ("sigma_x", "sigma_theta", "sigma_T")),
+    ("t_final", "s"), ("diverged_at", "s"),
+):  # fmt: skip
+    register_metric(_key, _unit)

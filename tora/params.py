@@ -557,8 +557,10 @@ class Config:
             ref = getattr(default, name)
             values = table.to_dict()
             for key, value in values.items():
-                if name == "model" or f"{name}.{key}" in self.given or (
-                    ref is not None and getattr(ref, key) != value
+                if (
+                    name == "model"
+                    or f"{name}.{key}" in self.given
+                    or (ref is not None and getattr(ref, key) != value)
                 ):
                     out.setdefault(name, {})[key] = value
         return out

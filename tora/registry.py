@@ -39,6 +39,7 @@ from numba import types
 from numba.core.errors import NumbaError
 from numba.core.registry import CPUDispatcher
 
+from .jit import UnhashableCode, function_key
 from .layout import N_CONTROLLER_INPUT
 from .params import Config, ConfigError
 
@@ -258,6 +259,11 @@ def register_law(
         _check_compiled(name, fn, len(params))
     elif form == "python":
         _check_python(name, fn, len(params), law.vector(Config()))
+    if form != "python":  # the kernel's cache key: refuse now what it cannot hash
+        try:
+            function_key(fn, owner=f"law {name!r}")
+        except UnhashableCode as exc:
+            raise LawError(str(exc)) from None
     LAWS[name] = law
     return law
 

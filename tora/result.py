@@ -16,21 +16,12 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .params import ConfigError
+from .units import signal_unit
 
 if TYPE_CHECKING:
     import control as ct
 
-__all__ = ["UNITS", "Result", "ResultFileError", "SimulationError", "signal", "write_atomic"]
-
-# units of the signals a run can log (CSV header, plots)
-UNITS = {
-    "t": "s", "x1": "m", "x2": "m/s", "x3": "rad", "x4": "rad/s", "theta": "rad",
-    "u": "N m", "u_x": "N m", "u_theta": "N m",
-    "w_x": "m/s", "w_theta": "rad/s", "w_hat_x": "m/s", "w_hat_theta": "rad/s",
-    "xi_x": "m/s^2", "xi_theta": "rad/s^2", "d_x0": "m/s", "d_theta0": "rad/s",
-    "z_x1": "m/s", "z_x2": "m/s", "z_theta1": "rad/s", "z_theta2": "rad/s",
-    "int_x1": "m s", "int_x3": "rad s",
-}  # fmt: skip
+__all__ = ["Result", "ResultFileError", "SimulationError", "signal", "write_atomic"]
 
 
 class ResultFileError(ConfigError):
@@ -153,7 +144,7 @@ class Result:
         def write(tmp: str) -> None:
             with open(tmp, "w", newline="") as fh:
                 w = csv.writer(fh)
-                w.writerow([f"{n} [{UNITS.get(n, '1')}]" for n in names])
+                w.writerow([f"{n} [{signal_unit(n, '1')}]" for n in names])
                 cols = np.column_stack([self[n] for n in names])
                 for row in cols:
                     w.writerow([repr(float(v)) for v in row])

@@ -47,6 +47,7 @@ from .jit import njit
 from .layout import S_X1, S_X2, S_X3, S_X4
 from .params import ConfigError
 from .plant import plant_rhs
+from .units import register_signal
 
 if TYPE_CHECKING:
     from .params import Config
@@ -199,7 +200,18 @@ class Structure:
         return np.ascontiguousarray(table).reshape(-1)
 
     def validate(self, config: Config) -> None:
-        """Check that the inputs can be built, without building them."""
+        """Check that the inputs can be built, without building them.
+
+        Parameters
+        ----------
+        config : Config
+            The run's config.
+
+        Raises
+        ------
+        ConfigError
+            One line naming what cannot be built (a missing force file).
+        """
         if self.check_forces is not None:
             self.check_forces(config)
 
@@ -263,6 +275,8 @@ def register_structure(
     bad = [m for m in s.measured if m not in s.states]
     if bad:
         raise StructureError(f"structure {name!r}: measured {bad} are not its states")
+    for n in names:
+        register_signal(n, s.units[n])
     STRUCTURES[name] = s
     return s
 

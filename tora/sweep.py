@@ -51,8 +51,8 @@ from typing import Any
 
 import numpy as np
 
-from . import store
 from . import laws as _laws  # noqa: F401  (registers the built-in laws)
+from . import store
 from .bridge import decode, logged_signals
 from .fmt import json_default
 from .kernel import check_budget, simulate_batch
@@ -64,6 +64,7 @@ from .registry import LAWS, Law, get_law
 from .result import Result, SimulationError, write_atomic
 from .scenarios import SCENARIOS, _resolve, scenario
 from .structures import get_structure
+from .units import metric_unit, signal_unit
 
 __all__ = [
     "SWEEP_ENV",
@@ -981,16 +982,24 @@ def sweep(
     for d in dims:
         for c, v in d.coords.items():
             coords[c] = (d.name, v)
-    data: dict[str, Any] = {k: (names, values[:, j].reshape(shape)) for j, k in enumerate(keys)}
+    data: dict[str, Any] = {
+        k: (names, values[:, j].reshape(shape), _units(metric_unit(k))) for j, k in enumerate(keys)
+    }
     data["diverged"] = (names, diverged.reshape(shape), {"long_name": "the run stopped early"})
     data["diverged_at"] = (names, diverged_at.reshape(shape), {"units": "s"})
     if kept is not None:
         coords[_TIME] = (_TIME, t_keep, {"units": "s"})
         for i, s in enumerate(st.keep):
-            data[s] = ((*names, _TIME), kept[:, i].reshape((*shape, t_keep.size)))
+            unit = _units(signal_unit(s, ""))
+            data[s] = ((*names, _TIME), kept[:, i].reshape((*shape, t_keep.size)), unit)
     ds = xr.Dataset(data, coords=coords, attrs=attrs)
     store.save_dataset(key, lambda tmp: to_netcdf(ds, tmp))
     return ds
+
+
+def _units(unit: str) -> dict[str, str]:
+    """A variable's attributes: its unit (:mod:`tora.units`), none for its own units."""
+    return {"units": unit} if unit else {}
 
 
 def _laws_of(study: Study, dims: list[_Dim]) -> list[str]:
