@@ -296,3 +296,14 @@ def test_host_closed_loops_match_dop853_on_the_plant_model(name, force, tmp_path
         assert scale > 0, s
         np.testing.assert_allclose(finer[i], res[s], rtol=0, atol=50 * err + 1e-12 * scale,
                                    err_msg=s)  # fmt: skip
+
+
+def test_a_law_that_reads_a_structure_s_states_needs_that_structure():
+    """lqr-host reads X, X_dot at y[C_MEASURED:]: on the ground they do not exist."""
+    with pytest.raises(tora.ConfigError, match="measures none"):
+        tora.run_scenario("lqr-nodist", law="lqr-host", t_final=0.1)
+    out = subprocess.run(
+        [sys.executable, "-m", "tora", "metrics", "lqr-nodist", "--law", "lqr-host"],
+        capture_output=True, text=True, cwd=ROOT,
+    )  # fmt: skip
+    assert out.returncode == 2 and len(out.stderr.strip().splitlines()) == 1, out.stderr

@@ -55,7 +55,7 @@ _SUBMODULES = (
     "analysis", "bridge", "claims", "cli", "closedloop", "compare", "fatigue", "figures", "fmt",
     "fowt", "host", "jit", "kernel", "laws", "layout", "linear", "metrics", "noise", "observer",
     "params", "plant", "provenance", "registry", "result", "runs", "scenarios", "store", "studies",
-    "structures", "sweep", "verdicts", "waves",
+    "structures", "sweep", "units", "verdicts", "waves",
 )  # fmt: skip
 _LAZY = {
     "closed_loop_nlsys": "closedloop",

@@ -334,7 +334,8 @@ def _structure_metrics(res, pr, cfg) -> dict:
         else:
             ref = run_scenario(sc.reference, cfg, progress=False)
         ref_st = get_structure(scenario(sc.reference).structure)
-        reference = ref_st.metrics(ref, Config.from_dict(ref.meta["config"]))
+        if ref_st.metrics is not None:
+            reference = ref_st.metrics(ref, Config.from_dict(ref.meta["config"]))
     return st.metrics(res, pr.config, reference)
 
 
@@ -345,14 +346,14 @@ def _signal_list(text: str) -> list[str]:
     return names
 
 
-def _plottable(res) -> list[str]:
-    """The signals of a run that ``tora plot`` draws: every one it recorded, and ``theta``."""
-    names = [n for n in res.names if n != "t"]
-    return [*names, "theta"] if "x3" in res and "theta" not in res else names
+def _plottable(recorded) -> list[str]:
+    """The signals ``tora plot`` draws: every one a run records, and ``theta``."""
+    names = [n for n in recorded if n != "t"]
+    return [*names, "theta"] if "x3" in names and "theta" not in names else names
 
 
-def _check_signals(names: list[str], res, name: str, law: str) -> None:
-    available = _plottable(res)
+def _check_signals(names: list[str], recorded, name: str, law: str) -> None:
+    available = _plottable(recorded)
     for s in names:
         if s not in available:
             raise ConfigError(
@@ -367,15 +368,18 @@ def _cmd_plot(args: argparse.Namespace) -> int:
     out = _check_out(args.out, PLOT_SUFFIXES)
     law_params = _law_params(args)
     pr = _prepare(args.name, cfg, args.law, law_params)
-    # the names come from the run itself: a structure (a host) records signals of its own
+    # the names the run will record (a structure records signals of its own), checked
+    # before it runs
+    from .bridge import logged_signals
+
+    recorded = logged_signals(pr.law, pr.scenario.structure)
+    _check_signals(names, recorded, args.name, pr.law.name)
     try:
         res = _run(args.name, cfg, args, law_params)
     except SimulationError as exc:
-        if exc.result is not None:  # a bad name is bad input even when the run stopped
-            _check_signals(names, exc.result, args.name, pr.law.name)
         print(f"tora: {_one_line(exc)}", file=sys.stderr)
         return EXIT_DIVERGED
-    _check_signals(names, res, args.name, pr.law.name)
+    _check_signals(names, res.names, args.name, pr.law.name)
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 

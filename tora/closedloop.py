@@ -232,19 +232,25 @@ def closed_loop_nlsys(
 def _with_params(pr: Prepared, name, config, law, law_params, overrides, params) -> Prepared:
     """The scenario prepared again with python-control's ``params`` as ``TABLE.KEY`` overrides
     (a one-line :class:`ConfigError` for a key that is not one)."""
+    from .params import _TABLES
+
     tables: dict[str, dict[str, Any]] = {}
+    own = dict(law_params or {})
     for key, value in params.items():
         table, dot, field = str(key).partition(".")
-        if not dot:
+        if not dot or (table not in _TABLES and table != "law"):
             raise ConfigError(
                 f"closed_loop_nlsys({name!r}): params key {key!r}: must be TABLE.KEY "
-                "(e.g. 'plant.m_e'), a value of the config"
+                "(e.g. 'plant.m_e'), a value of the config, or law.NAME, a law parameter"
             )
-        tables.setdefault(table, {})[field] = value
+        if table == "law":
+            own[field] = value
+        else:
+            tables.setdefault(table, {})[field] = value
     merged = dict(overrides)
     for table, values in tables.items():
         merged[table] = {**merged.get(table, {}), **values}
-    return prepare(name, config, law, law_params, **merged)
+    return prepare(name, config, law, own or None, **merged)
 
 
 def initial_state(

@@ -300,7 +300,7 @@ def pack_absorber(config: Config) -> np.ndarray:
 
 
 register_law(
-    "lqr-host", host_lqr_law, pack=host_lqr_gain, smooth=True,
+    "lqr-host", host_lqr_law, pack=host_lqr_gain, smooth=True, measures=("X", "X_dot"),
     title="ours: LQR on the coupled host-TORA model, weighting the host's motion",
 )  # fmt: skip
 register_law(

@@ -182,7 +182,7 @@ def structure_key(structure: Structure) -> str:
 
 
 def _tag(law: Law, structure: Structure) -> str:
-    key = f"{law.form}:{structure_key(structure)}:{law.states}:{law.signals}:"
+    key = f"{law.form}:{law.two_inputs}:{structure_key(structure)}:{law.states}:{law.signals}:"
     key += function_key(law.fn, strict=law.form != "python")  # a Python law is never cached
     return hashlib.sha256(key.encode()).hexdigest()[:12]
 
@@ -257,7 +257,7 @@ def _full_form(law: Law, tag: str):
     return python
 
 
-def _build(law: Law, structure: Structure):
+def _build(law: Law, structure: Structure = STRUCTURES["tora"]):
     """Compile-ready functions of one law on one structure: the right-hand side and the
     chunked batch (RK4 or Dormand-Prince)."""
     tag = _tag(law, structure)
@@ -328,6 +328,14 @@ def _build(law: Law, structure: Structure):
     def torque_status(st, nf):
         """The law's status, or BAD_TORQUE when it said OK of a torque that is not finite."""
         return BAD_TORQUE if st == OK and nf != 0.0 else st
+
+    @_njit_closure
+    def zero_mechanics(dX):
+        """The mechanical slots of ``dX`` at 0, as :func:`rhs` leaves them for ``dynamics``."""
+        for i in range(N_PLANT):
+            dX[i] = 0.0
+        for i in range(s0, n_state):
+            dX[i] = 0.0
 
     @_njit_closure
     def fill_model(y, P):
@@ -461,6 +469,7 @@ def _build(law: Law, structure: Structure):
                 # k1 of the mechanical states (the TORA's and the structure's) under the held
                 # torque, with the structure's signals of this step; the controller's slots
                 # of K[0] keep f_c of the sample
+                zero_mechanics(K[0])
                 dynamics(t, X, s0, hold[0], hold[1], w_x, w_th, Ft, 2 * k * n_in, P, K[0], Yr, g0)
                 if k % decim == 0:
                     j = k // decim
@@ -481,6 +490,7 @@ def _build(law: Law, structure: Structure):
                     rk4_point(Xs, X, K, s, dt, s0, n_state)
                     wx, wth = disturbance(ts, P)
                     f = (2 * k + _RK4_HALF[s]) * n_in
+                    zero_mechanics(K[s])
                     dynamics(ts, Xs, s0, hold[0], hold[1], wx, wth, Ft, f, P, K[s], Yscratch, g0)
                 rk4_combine(X, K, dt, 0, N_PLANT)
                 rk4_combine(X, K, dt, s0, n_state)
@@ -723,6 +733,17 @@ def kernel(law: Law | str, structure: Structure | str = "tora") -> Kernel:
     """
     law = get_law(law)
     structure = get_structure(structure)
+    clash = {*law.states, *law.signals} & {*structure.states, *structure.signals}
+    if clash:
+        raise ConfigError(
+            f"law {law.name!r} and structure {structure.name!r} both name "
+            f"{', '.join(sorted(clash))}: a run would record one of them"
+        )
+    if law.measures and tuple(structure.measured[: len(law.measures)]) != law.measures:
+        raise ConfigError(
+            f"law {law.name!r} reads the measured states {law.measures} of its structure; "
+            f"structure {structure.name!r} measures {structure.measured or 'none'}"
+        )
     found = _KERNELS.get((id(law), structure.name))
     if found is not None and found.law is law and found.structure is structure:
         return found

@@ -79,6 +79,10 @@ class Law:
         may integrate it; ``"boundary_layer"``: only with ``[sim] boundary_layer > 0``.
     title : str
         One line for listings.
+    measures : tuple of str
+        The structure's measured states the law reads at ``y[C_MEASURED:]``, in order
+        (:attr:`tora.structures.Structure.measured`); a structure that does not measure
+        them is refused.
     """
 
     name: str
@@ -92,6 +96,7 @@ class Law:
     init: Callable[[Config, np.ndarray, np.ndarray], np.ndarray] | None = None
     smooth: bool | str = False
     title: str = ""
+    measures: tuple[str, ...] = ()
 
     def vector(self, config: Config, overrides: Mapping[str, float] | None = None) -> np.ndarray:
         """The law's parameter vector ``p`` for ``config`` and ``law_params`` overrides.
@@ -205,6 +210,7 @@ def register_law(
     init: Callable | None = None,
     smooth: bool | str = False,
     title: str = "",
+    measures: tuple[str, ...] = (),
 ) -> Law:
     """Register a control law under ``name`` and return it.
 
@@ -220,7 +226,7 @@ def register_law(
         Parameter names and default values; ``p`` holds them in this order.
     replace : bool
         Allow replacing an existing registration (re-running a notebook cell).
-    form, states, signals, two_inputs, pack, init, smooth, title
+    form, states, signals, two_inputs, pack, init, smooth, title, measures
         The full form of the built-in laws, :class:`Law`.
 
     Returns
@@ -253,8 +259,9 @@ def register_law(
     if form == "python" and not callable(fn):
         raise LawError(f"law {name!r}: fn must be callable, got {fn!r}")
     law = Law(
-        name, fn, form, params, tuple(states), tuple(signals), two_inputs, pack, init, smooth, title
-    )
+        name, fn, form, params, tuple(states), tuple(signals), two_inputs, pack, init, smooth,
+        title, tuple(measures),
+    )  # fmt: skip
     if form == "simple":
         _check_compiled(name, fn, len(params))
     elif form == "python":

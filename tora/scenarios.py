@@ -8,6 +8,7 @@ in place of the scenario's own (``law=``, ``law_params=``).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, fields
@@ -99,7 +100,12 @@ class Scenario:
         if not self.disturbed:
             cfg = cfg.replace(disturbance={"amplitude_x": 0.0, "amplitude_theta": 0.0})
         user = base.user_tables()
-        return cfg.replace(**user) if user else cfg
+        cfg = cfg.replace(**user) if user else cfg
+        # only the user's keys count as set: passed on as a base, the result stays the
+        # user's config, not this scenario's
+        return dataclasses.replace(
+            cfg, given=frozenset(f"{t}.{k}" for t, values in user.items() for k in values)
+        )
 
     def tuned(self, cfg: Config) -> Config:
         """``cfg`` with the :attr:`tune` tables applied (after all overrides).
@@ -114,7 +120,9 @@ class Scenario:
         Config
             ``cfg`` with ``tune(cfg)`` applied; ``cfg`` itself without :attr:`tune`.
         """
-        return cfg.replace(**self.tune(cfg)) if self.tune is not None else cfg
+        if self.tune is None:
+            return cfg
+        return dataclasses.replace(cfg.replace(**self.tune(cfg)), given=cfg.given)
 
 
 SCENARIOS: dict[str, Scenario] = {}

@@ -63,6 +63,7 @@ from .kernel import simulate_batch as _simulate_batch
 from .params import Sim
 from .registry import Law, get_law
 from .result import write_atomic
+from .structures import get_structure
 
 __all__ = [
     "BYPASS_ENV",
@@ -260,8 +261,8 @@ def _fn_key(fn: Any) -> str | None:
     return None if fn is None else jit.function_key(fn, strict=False)
 
 
-def _law_key(law: Law) -> dict[str, Any] | None:
-    code = kernel_key(law)
+def _law_key(law: Law, structure: str = "tora") -> dict[str, Any] | None:
+    code = kernel_key(law, structure)
     if code is None:
         return None
     return {
@@ -299,16 +300,23 @@ def sweep_key(study: Any, base: Any, laws: list[Law], sc: Any) -> str | None:
     """
     if folder() is None:
         return None
-    law_keys = [_law_key(law) for law in laws]
+    structure = getattr(sc, "structure", "tora")
+    law_keys = [_law_key(law, structure) for law in laws]  # the kernels the sweep runs
     if any(k is None for k in law_keys):
         return None
+    st = get_structure(structure)
     scen = {
         "name": sc.name,
         "law": sc.law,
         "disturbed": sc.disturbed,
         "tables": sc.tables,
-        "structure": getattr(sc, "structure", "tora"),
+        "structure": structure,
         "tune": _fn_key(getattr(sc, "tune", None)),
+        "reference": getattr(sc, "reference", None),
+        # what the structure computes in Python (its compiled dynamics: the kernels' keys)
+        "structure_fns": [
+            _fn_key(f) for f in (st.pack, st.forces, st.check_forces, st.initial, st.metrics)
+        ],
     }
     return _digest(
         "sweep", study.hash(), base.to_dict(), scen, law_keys, package_sources(),

@@ -29,8 +29,8 @@ and ``u_r`` the torques the cart and the rotor rows see (equal for a one-input l
 ``w_x, w_th`` the paper's matched disturbance (m/s, rad/s), ``F[f + j]`` input ``j`` at this
 evaluation (N), ``P`` the parameter vector (the TORA's ``[plant]`` at
 :data:`tora.layout.P_PLANT`, the structure's block at :data:`tora.layout.P_STRUCTURE`). It
-writes ``dX[0:4]`` and ``dX[o:o + n_states]`` and its signals at ``Y[g:]``; it must not
-touch any other slot. Numba inlines it into the kernel, so it costs what its arithmetic
+writes ``dX[0:4]`` and ``dX[o:o + n_states]`` (zero on entry) and its signals at
+``Y[g:]``; it must not touch any other slot. Numba inlines it into the kernel, so it costs what its arithmetic
 costs.
 """
 
@@ -44,7 +44,7 @@ import numpy as np
 from numba.core.registry import CPUDispatcher
 
 from .jit import njit
-from .layout import S_X1, S_X2, S_X3, S_X4
+from .layout import ALIASES, CORE_SIGNALS, CORE_STATES, S_X1, S_X2, S_X3, S_X4
 from .params import ConfigError
 from .plant import plant_rhs
 from .units import register_signal
@@ -93,10 +93,11 @@ class Structure:
     initial : callable, optional
         ``initial(config) -> ndarray`` of its states at ``t = 0`` (default: zeros).
     metrics : callable, optional
-        ``metrics(result, config) -> dict`` of its own metrics (:mod:`tora.fowt`).
+        ``metrics(result, config, reference=None) -> dict`` of its own metrics;
+        ``reference`` is the metrics dict of the scenario's reference run, if it has one
+        (:func:`tora.host.run_metrics`).
     locked : tuple of str
-        TORA states the structure holds fixed (the kernel's state bound skips nothing;
-        for documentation and the linear analysis).
+        TORA states the structure holds fixed (documentation: the dynamics holds them).
     title : str
         One line for listings.
     """
@@ -263,8 +264,12 @@ def register_structure(
             declared[key] = tuple(declared[key])
     s = Structure(name, dynamics, **declared)
     names = (*s.states, *s.signals)
-    if len(set(names)) != len(names) or {"x1", "x2", "x3", "x4"} & set(names):
-        raise StructureError(f"structure {name!r}: states and signals must be new, distinct names")
+    taken = {"t", "theta", *CORE_STATES, *CORE_SIGNALS, *ALIASES}
+    if len(set(names)) != len(names) or taken & set(names):
+        raise StructureError(
+            f"structure {name!r}: states and signals must be distinct and new (not "
+            f"{', '.join(sorted(taken & set(names))) or 'repeated'}: the core's names)"
+        )
     missing = [n for n in names if n not in s.units]
     if missing:
         raise StructureError(f"structure {name!r}: no unit for {', '.join(missing)}")
