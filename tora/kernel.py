@@ -312,14 +312,13 @@ def _build(law: Law, structure: Structure = STRUCTURES["tora"]):
             nf = u_c * 0.0
             u_c = max(-u_max, min(u_max, u_c))
             u_r = u_c
-        if rec:
-            Y[Y_U] = u_c
         dynamics(t, X, s0, u_c, u_r, w_x, w_th, F, f, P, dX, Y, g0)
         exo_observer_rhs(X, S_ZX, m1, m2, P, P_OBSX, dX)
         exo_observer_rhs(X, S_ZTH, m3, m4, P, P_OBSTH, dX)
         dX[S_DX], dX[S_DX + 1] = levant_rhs(X[S_DX], X[S_DX + 1], w_hat_x, P[P_G0], P[P_G1])
         dX[S_DTH], dX[S_DTH + 1] = levant_rhs(X[S_DTH], X[S_DTH + 1], w_hat_th, P[P_G2], P[P_G3])
-        if rec:
+        if rec:  # last: a store into Y would make the loads above reloads
+            Y[Y_U] = u_c
             Y[Y_WX], Y[Y_WTH] = w_x, w_th
             Y[Y_WHX], Y[Y_WHTH] = w_hat_x, w_hat_th
         return status, u_c, u_r, nf
