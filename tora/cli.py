@@ -305,8 +305,7 @@ def _cmd_metrics(args: argparse.Namespace) -> int:
     try:
         res = _run(args.name, cfg, args, law_params)
         m = metrics(res)
-        if get_structure(pr.scenario.structure).metrics is not None:
-            m.update(_structure_metrics(res, pr, cfg))
+        m.update(_structure_metrics(res, pr, cfg))  # a structure's own, if it has any
     except SimulationError as exc:
         m = diverged_metrics(exc)
     if args.law:
@@ -320,23 +319,19 @@ def _cmd_metrics(args: argparse.Namespace) -> int:
 
 
 def _structure_metrics(res, pr, cfg) -> dict:
-    """The structure's own metrics (:attr:`tora.structures.Structure.metrics`), against the
-    scenario's reference run at the same config (a scenario that is its own reference reuses
-    its run)."""
+    """The structure's own metrics (:func:`tora.runs.structure_metrics`), against the
+    scenario's reference run at the user's config."""
     from .params import Config
+    from .runs import structure_metrics
 
-    sc = pr.scenario
-    st = get_structure(sc.structure)
-    reference = None
-    if sc.reference is not None:
-        if sc.reference == sc.name and pr.law.name == sc.law:
-            ref = res
-        else:
-            ref = run_scenario(sc.reference, cfg, progress=False)
-        ref_st = get_structure(scenario(sc.reference).structure)
-        if ref_st.metrics is not None:
-            reference = ref_st.metrics(ref, Config.from_dict(ref.meta["config"]))
-    return st.metrics(res, pr.config, reference)
+    def reference() -> dict | None:
+        ref = run_scenario(pr.scenario.reference, cfg, progress=False)
+        ref_st = get_structure(scenario(pr.scenario.reference).structure)
+        if ref_st.metrics is None:
+            return None
+        return ref_st.metrics(ref, Config.from_dict(ref.meta["config"]))
+
+    return structure_metrics(pr.scenario, res, reference)
 
 
 def _signal_list(text: str) -> list[str]:

@@ -325,12 +325,16 @@ def disturbance_input(
     (1e-7 m/s at ``h = 1 ms`` with the paper's ``a = 0.5``, ``omega = 2``).
     """
     cfg = apply_overrides(scenario(name).config(config), overrides)
-    P = pack(cfg)
+    return _disturbance_rows(pack(cfg), t, "disturbance_input")
+
+
+def _disturbance_rows(P: np.ndarray, t: np.ndarray, what: str) -> np.ndarray:
+    """``w_x, w_theta`` of the parameter vector ``P`` at the times ``t`` (2, n)."""
     t = np.asarray(t, dtype=float).reshape(-1)
     w = np.empty((2, t.size))
     for i, ti in enumerate(t):
         if not math.isfinite(ti):
-            raise ConfigError(f"disturbance_input: t[{i}] = {ti!r} is not finite")
+            raise ConfigError(f"{what}: t[{i}] = {ti!r} is not finite")
         w[0, i], w[1, i] = disturbance(ti, P)
     return w
 
@@ -363,8 +367,8 @@ def input_signals(
     ndarray (2 + n_inputs, n)
         Rows ``w_x`` (m/s), ``w_theta`` (rad/s), then each structure input (N).
     """
-    w = disturbance_input(name, t, config, **overrides)
     pr = prepare(name, config, **overrides)
+    w = _disturbance_rows(pr.p, t, "input_signals")
     st = get_structure(pr.scenario.structure)
     if not st.inputs:
         return w

@@ -354,6 +354,5 @@ for _name, _lock_cart, _lock_rotor, _title in (
         params=HOST_PARAMS, pack=host_block(_lock_cart, _lock_rotor),
         inputs=("F",), forces=_force, check_forces=validate_force,
         measured=HOST_STATES, metrics=run_metrics,
-        locked=(("x1", "x2") if _lock_cart else ()) + (("x3", "x4") if _lock_rotor else ()),
         title=_title,
     )  # fmt: skip

@@ -3,16 +3,51 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from typing import Any
 
 from .metrics import diverged_metrics
 from .metrics import metrics as scenario_metrics
 from .params import Config
 from .result import Result, SimulationError
-from .scenarios import run_scenario, scenario
+from .scenarios import Scenario, run_scenario, scenario
 from .structures import get_structure
 
-__all__ = ["Runs"]
+__all__ = ["Runs", "structure_metrics"]
+
+
+def structure_metrics(
+    sc: Scenario, res: Result, reference: Callable[[], dict[str, Any] | None]
+) -> dict[str, Any]:
+    """The structure's own metrics of a run of ``sc`` (:attr:`tora.structures.Structure.metrics`),
+    against the scenario's reference run.
+
+    Parameters
+    ----------
+    sc : Scenario
+        The scenario run.
+    res : Result
+        Its run.
+    reference : callable
+        ``reference()`` -> the metrics of ``sc.reference``'s run at the same config; not
+        called when the scenario has no reference, or is its own reference under its own
+        law (then the run's own metrics serve: a reduction of exactly 0).
+
+    Returns
+    -------
+    dict
+        Nothing for a structure without metrics.
+    """
+    st = get_structure(sc.structure)
+    if st.metrics is None:
+        return {}
+    cfg = Config.from_dict(res.meta["config"])
+    ref = None
+    if sc.reference == sc.name and res.meta.get("law") == sc.law:
+        ref = st.metrics(res, cfg)
+    elif sc.reference is not None:
+        ref = reference()
+    return st.metrics(res, cfg, ref)
 
 
 class Runs:
@@ -103,15 +138,8 @@ class Runs:
             else:
                 m = scenario_metrics(res)
                 sc = scenario(name)
-                st = get_structure(sc.structure)
-                if st.metrics is not None:  # the structure's, against the scenario's reference
-                    cfg = Config.from_dict(res.meta["config"])
-                    if sc.reference == name:
-                        reference = st.metrics(res, cfg)  # its own: a reduction of exactly 0
-                    elif sc.reference is not None:
-                        reference = self.metrics(sc.reference, **overrides)
-                    else:
-                        reference = None
-                    m.update(st.metrics(res, cfg, reference))
+                m.update(
+                    structure_metrics(sc, res, lambda: self.metrics(sc.reference, **overrides))
+                )
                 self._metrics[key] = m
         return self._metrics[key]

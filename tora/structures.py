@@ -96,8 +96,6 @@ class Structure:
         ``metrics(result, config, reference=None) -> dict`` of its own metrics;
         ``reference`` is the metrics dict of the scenario's reference run, if it has one
         (:func:`tora.host.run_metrics`).
-    locked : tuple of str
-        TORA states the structure holds fixed (documentation: the dynamics holds them).
     title : str
         One line for listings.
     """
@@ -115,18 +113,12 @@ class Structure:
     measured: tuple[str, ...] = ()
     initial: Callable[[Config], np.ndarray] | None = None
     metrics: Callable[[Result, Config], dict[str, Any]] | None = None
-    locked: tuple[str, ...] = ()
     title: str = ""
 
     @property
     def n_states(self) -> int:
         """Number of its own states."""
         return len(self.states)
-
-    @property
-    def forced(self) -> bool:
-        """It has external inputs (a force table)."""
-        return bool(self.inputs)
 
     def vector(self, config: Config) -> np.ndarray:
         """Its parameter block for ``config`` (empty without parameters).
@@ -259,7 +251,7 @@ def register_structure(
         raise StructureError(
             f"structure {name!r}: dynamics must be compiled with numba.njit, got {dynamics!r}"
         )
-    for key in ("states", "signals", "params", "inputs", "measured", "locked"):
+    for key in ("states", "signals", "params", "inputs", "measured"):
         if key in declared:
             declared[key] = tuple(declared[key])
     s = Structure(name, dynamics, **declared)
